@@ -93,6 +93,23 @@ fn every_ron_file_in_the_repository_loads() {
         if let Err(e) = DomainBundle::load_dir(dir) {
             failures.push(format!("domain directory {}:\n{e}", rel(&root, dir)));
         }
+        // Rule 3: another `kappa-*.ron` of a domain directory is an alternative κ₀, loaded
+        // with the directory's other five files.
+        for alt in files.iter().filter(|p| {
+            p.parent() == Some(dir.as_path())
+                && p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("kappa-"))
+        }) {
+            covered.insert(alt.clone());
+            let name = alt
+                .file_name()
+                .and_then(|n| n.to_str())
+                .expect("UTF-8 name");
+            if let Err(e) = DomainBundle::load_dir_with(dir, name) {
+                failures.push(format!("alternative κ₀ {}:\n{e}", rel(&root, alt)));
+            }
+        }
     }
     for spec in &specs {
         if !covered.insert((*spec).clone()) {
@@ -103,7 +120,14 @@ fn every_ron_file_in_the_repository_loads() {
             continue;
         }
         let path = spec.to_str().expect("UTF-8 path");
-        let loaded = LoadedSpec::resolve(path).and_then(|s| s.load_domain().map(|_| s));
+        // A sweep's variants may name other files (a κ₀, an ε): each is loaded as it is run.
+        let loaded = LoadedSpec::resolve(path).and_then(|s| {
+            s.load_domain()?;
+            for v in s.spec.variant_names() {
+                s.variant(v)?.load_domain()?;
+            }
+            Ok(s)
+        });
         match loaded {
             Ok(s) => assert_eq!(s.origin, SpecOrigin::File((*spec).clone())),
             Err(e) => failures.push(format!("experiment spec {}:\n{e}", rel(&root, spec))),

@@ -423,8 +423,12 @@ pub mod bundled {
     pub const DOMAIN: &str = include_str!("../../../domains/campus/domain.ron");
     /// `levels.ron`: ℒ, adjacency and μ (format owned by `cas-autonomy`).
     pub const LEVELS: &str = include_str!("../../../domains/campus/levels.ron");
-    /// `kappa.ron`: κ₀ (format owned by `cas-autonomy`).
+    /// `kappa.ron`: the paper's κ₀, {none, verified} for every action in an obstacle state
+    /// (format owned by `cas-autonomy`).
     pub const KAPPA: &str = include_str!("../../../domains/campus/kappa.ron");
+    /// `kappa-authors.ron`: the authors' code's κ₀, {none, verified} only for `cross` on a
+    /// crosswalk and `open` at a closed door.
+    pub const KAPPA_AUTHORS: &str = include_str!("../../../domains/campus/kappa-authors.ron");
     /// `feedback.ron`: ρ, the λ̂ estimator and τ (format owned by `cas-feedback`).
     pub const FEEDBACK: &str = include_str!("../../../domains/campus/feedback.ron");
     /// `cas.ron`: cost weights, override semantics and start level (format owned by
@@ -432,6 +436,18 @@ pub mod bundled {
     pub const CAS: &str = include_str!("../../../domains/campus/cas.ron");
     /// `human.ron`: the simulated human λᴴ, κᴴ, ε (format owned by `cas-feedback`).
     pub const HUMAN: &str = include_str!("../../../domains/campus/human.ron");
+
+    /// Every bundled file as (file name, text): the six of a domain directory plus the
+    /// alternative κ₀.
+    pub const FILES: [(&str, &str); 7] = [
+        ("domain.ron", DOMAIN),
+        ("levels.ron", LEVELS),
+        ("kappa.ron", KAPPA),
+        ("kappa-authors.ron", KAPPA_AUTHORS),
+        ("feedback.ron", FEEDBACK),
+        ("cas.ron", CAS),
+        ("human.ron", HUMAN),
+    ];
 }
 
 #[cfg(test)]

@@ -65,7 +65,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
         argv: std::env::args().collect(),
         mode,
+        kappa: args.overrides.kappa.clone(),
+        human_epsilon: args.overrides.human_epsilon,
     };
+    if !loaded.spec.sweep.is_empty() {
+        return run_sweep(&loaded, &options, args.overrides.variant.as_deref());
+    }
+    if let Some(v) = &args.overrides.variant {
+        anyhow::bail!(
+            "--variant {v}: experiment `{}` is not a parameter sweep (its spec has no `sweep`)",
+            loaded.spec.name
+        );
+    }
     let summary = cas_experiment::run(&loaded, &options)
         .with_context(|| format!("experiment `{}` failed", loaded.spec.name))?;
     println!("run directory: {}", summary.run_dir.display());
@@ -93,5 +104,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "summary: {}",
         summary.run_dir.join(cas_report::SUMMARY_FILE).display()
     );
+    Ok(())
+}
+
+/// Runs a parameter sweep (every variant, or one) and prints where each went.
+fn run_sweep(
+    loaded: &LoadedSpec,
+    options: &RunOptions,
+    variant: Option<&str>,
+) -> anyhow::Result<()> {
+    let sweep = cas_experiment::run_sweep(loaded, options, variant)
+        .with_context(|| format!("sweep `{}` failed", loaded.spec.name))?;
+    println!("sweep directory: {}", sweep.dir.display());
+    for (name, run) in &sweep.runs {
+        println!("  {name}: {}", run.run_dir.display());
+    }
+    if !sweep.table.is_empty() {
+        println!();
+        println!("{}", sweep.table);
+        println!("table: {}", sweep.dir.join("sweep.md").display());
+    }
     Ok(())
 }

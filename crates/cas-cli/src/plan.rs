@@ -40,8 +40,8 @@ pub fn shell_quote(word: &str) -> String {
     }
 }
 
-/// The command line of trial `k`.
-fn job(args: &Args, k: u32) -> String {
+/// The command line of trial `k` (of sweep variant `variant`, whose directory is inside OUT).
+fn job(args: &Args, variant: Option<&str>, k: u32) -> String {
     let mut words = vec![
         args.cas.clone(),
         "experiment".into(),
@@ -51,18 +51,13 @@ fn job(args: &Args, k: u32) -> String {
         "--out".into(),
         args.out.display().to_string(),
     ];
-    if args.overrides.quick {
-        words.push("--quick".into());
+    let mut overrides = args.overrides.clone();
+    if let Some(v) = variant {
+        overrides.variant = Some(v.to_string());
     }
-    for (flag, value) in [
-        ("--seed", args.overrides.seed.map(|v| v.to_string())),
-        ("--trials", args.overrides.trials.map(|v| v.to_string())),
-        ("--episodes", args.overrides.episodes.map(|v| v.to_string())),
-        ("--threads", args.threads.map(|v| v.to_string())),
-    ] {
-        if let Some(v) = value {
-            words.extend([flag.to_string(), v]);
-        }
+    words.extend(overrides.words());
+    if let Some(n) = args.threads {
+        words.extend(["--threads".to_string(), n.to_string()]);
     }
     words
         .iter()
@@ -88,32 +83,65 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         progress: ProgressMode::Quiet,
         argv: std::env::args().collect(),
         mode: RunMode::Plan,
+        kappa: args.overrides.kappa.clone(),
+        human_epsilon: args.overrides.human_epsilon,
     };
-    let spec = cas_experiment::plan(&loaded, &options)
-        .with_context(|| format!("cannot plan experiment `{}`", loaded.spec.name))?;
     let mut jobs = String::new();
-    for k in 0..spec.trials {
-        writeln!(jobs, "{}", job(&args, k)).expect("writing to a String");
+    let mut planned = Vec::new();
+    if loaded.spec.sweep.is_empty() {
+        if let Some(v) = &args.overrides.variant {
+            anyhow::bail!(
+                "--variant {v}: experiment `{}` is not a parameter sweep (its spec has no \
+                 `sweep`)",
+                loaded.spec.name
+            );
+        }
+        let spec = cas_experiment::plan(&loaded, &options)
+            .with_context(|| format!("cannot plan experiment `{}`", loaded.spec.name))?;
+        for k in 0..spec.trials {
+            writeln!(jobs, "{}", job(&args, None, k)).expect("writing to a String");
+        }
+        planned.push(format!("{} trials of {}", spec.trials, spec.name));
+    } else {
+        let sweep = cas_experiment::run_sweep(&loaded, &options, args.overrides.variant.as_deref())
+            .with_context(|| format!("cannot plan sweep `{}`", loaded.spec.name))?;
+        for (name, run) in &sweep.runs {
+            for k in 0..run.spec.trials {
+                writeln!(jobs, "{}", job(&args, Some(name), k)).expect("writing to a String");
+            }
+            planned.push(format!("{} trials of {}", run.spec.trials, run.spec.name));
+        }
     }
     let path = args.out.join("jobs.txt");
     cas_experiment::rundir::write_atomic(&path, jobs.as_bytes())?;
-    println!(
-        "planned {} trials of {} into {}",
-        spec.trials,
-        spec.name,
-        args.out.display()
-    );
+    println!("planned {} into {}", planned.join(", "), args.out.display());
     println!("jobs: {}", path.display());
     println!(
         "run them with: parallel --joblog {} --resume < {}",
         shell_quote(&args.out.join("joblog").display().to_string()),
         shell_quote(&path.display().to_string())
     );
-    println!(
-        "then: {} plot {}",
-        shell_quote(&args.cas),
-        shell_quote(&args.out.display().to_string())
-    );
+    if loaded.spec.sweep.is_empty() {
+        println!(
+            "then: {} plot {}",
+            shell_quote(&args.cas),
+            shell_quote(&args.out.display().to_string())
+        );
+    } else {
+        // Resuming a sweep skips every finished trial, aggregates each variant and writes
+        // sweep.md.
+        let mut words = vec![args.cas.clone(), "experiment".into(), args.spec.clone()];
+        words.extend(args.overrides.words());
+        words.extend(["--resume".into(), args.out.display().to_string()]);
+        println!(
+            "then: {}",
+            words
+                .iter()
+                .map(|w| shell_quote(w))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+    }
     Ok(())
 }
 

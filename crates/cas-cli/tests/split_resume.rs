@@ -166,6 +166,69 @@ fn plan_writes_one_job_per_trial_and_the_jobs_reproduce_the_run() {
     assert_same(&full, &planned);
 }
 
+#[test]
+fn a_planned_sweep_runs_one_job_per_variant_and_trial_then_resume_tabulates_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (full, planned) = (tmp.path().join("full"), tmp.path().join("planned"));
+    let budget = ["--trials", "2", "--episodes", "2"];
+    let with = |head: &[&str], tail: &[&str]| -> Vec<String> {
+        head.iter()
+            .chain(&budget)
+            .chain(tail)
+            .map(|w| w.to_string())
+            .collect()
+    };
+    ok_v(&with(
+        &["experiment", "campus-sweep"],
+        &["--quiet", "--out", s(&full)],
+    ));
+    ok_v(&with(&["plan", "campus-sweep"], &["--out", s(&planned)]));
+    let jobs = fs::read_to_string(planned.join("jobs.txt")).unwrap();
+    let variants = [
+        "paper-kappa",
+        "authors-kappa",
+        "noiseless-human",
+        "noisy-human",
+        "authors-update",
+    ];
+    assert_eq!(jobs.lines().count(), 2 * variants.len(), "{jobs}");
+    for (i, line) in jobs.lines().enumerate() {
+        let (v, k) = (variants[i / 2], i % 2);
+        assert!(line.contains(&format!("--variant {v}")), "{line}");
+        assert!(line.contains(&format!("--only-trial {k} ")), "{line}");
+        let words: Vec<&str> = line.split(' ').collect();
+        ok(&words[1..]);
+    }
+    assert!(!planned.join("sweep.md").exists());
+    ok_v(&with(
+        &["experiment", "campus-sweep"],
+        &["--quiet", "--resume", s(&planned)],
+    ));
+    for v in variants {
+        assert_same(&full.join(v), &planned.join(v));
+    }
+    assert_eq!(
+        fs::read_to_string(full.join("sweep.md")).unwrap(),
+        fs::read_to_string(planned.join("sweep.md")).unwrap()
+    );
+    // A variant of a plain spec, and a missing variant, are refused.
+    let e = fails_v(&experiment(&[
+        "--variant",
+        "paper-kappa",
+        "--out",
+        s(&tmp.path().join("x")),
+    ]));
+    assert!(e.contains("is not a parameter sweep"), "{e}");
+    let e = fails_v(&with(
+        &["experiment", "campus-sweep"],
+        &["--variant", "paper", "--out", s(&tmp.path().join("y"))],
+    ));
+    assert!(
+        e.contains("has no sweep variant `paper` (it has: paper-kappa,"),
+        "{e}"
+    );
+}
+
 /// Starts the run in `dir`, kills it (SIGKILL) when `when` says, then resumes it.
 fn kill_and_resume(dir: &Path, when: impl Fn(&Path) -> bool) {
     let v = experiment(&["--threads", "1", "--out", s(dir)]);

@@ -19,7 +19,18 @@ use cas_feedback::{FeedbackConfig, FeedbackEstimator, HumanTruth};
 use serde::Deserialize;
 use serde::de::{Deserializer, IgnoredAny};
 
-/// The six files of a domain directory, in load order.
+/// The κ₀ file a domain directory is loaded with unless another is named.
+pub const DEFAULT_KAPPA: &str = "kappa.ron";
+
+/// The six files of a domain directory, in load order, with `kappa` as the κ₀ file.
+fn file_names(kappa: &str) -> [&str; 6] {
+    let mut names = DOMAIN_FILES;
+    names[2] = kappa;
+    names
+}
+
+/// The six files of a domain directory, in load order (the κ₀ file may be another; see
+/// [`DomainBundle::load_dir_with`]).
 pub const DOMAIN_FILES: [&str; 6] = [
     "domain.ron",
     "levels.ron",
@@ -118,7 +129,7 @@ pub struct DomainBundle {
     pub domain: Domain,
     /// `levels.ron`: ℒ and μ.
     pub levels: LevelsConfig,
-    /// `kappa.ron`: the κ₀ rules.
+    /// `kappa.ron` (or the κ₀ file named instead): the κ₀ rules.
     pub kappa: KappaRules,
     /// `feedback.ron`: ρ, the estimator, τ (τ already resolved for `DomainTakeover`).
     pub feedback: FeedbackConfig,
@@ -155,10 +166,19 @@ impl DomainBundle {
     /// # Errors
     /// Every file that cannot be read, and every problem the loaders report, all at once.
     pub fn load_dir(dir: impl AsRef<Path>) -> Result<DomainBundle, BundleError> {
+        DomainBundle::load_dir_with(dir, DEFAULT_KAPPA)
+    }
+
+    /// As [`DomainBundle::load_dir`], with the κ₀ rules read from the file `kappa` of `dir`
+    /// instead of `kappa.ron` (campus ships `kappa-authors.ron` beside the paper's).
+    ///
+    /// # Errors
+    /// As [`DomainBundle::load_dir`].
+    pub fn load_dir_with(dir: impl AsRef<Path>, kappa: &str) -> Result<DomainBundle, BundleError> {
         let dir = dir.as_ref();
         let mut problems = Vec::new();
         let mut sources = Vec::new();
-        for name in DOMAIN_FILES {
+        for name in file_names(kappa) {
             let path = dir.join(name);
             match std::fs::read_to_string(&path) {
                 Ok(text) => sources.push(SourceFile::new(path.display().to_string(), text)),
@@ -179,16 +199,7 @@ impl DomainBundle {
     /// # Errors
     /// Only if a bundled file is broken (tested not to be).
     pub fn bundled_campus() -> Result<DomainBundle, BundleError> {
-        use cas_campus::bundled as b;
-        let files = [
-            b::DOMAIN,
-            b::LEVELS,
-            b::KAPPA,
-            b::FEEDBACK,
-            b::CAS,
-            b::HUMAN,
-        ];
-        DomainBundle::from_texts(Path::new("domains/campus"), &files)
+        DomainBundle::bundled("campus", DEFAULT_KAPPA)
     }
 
     /// The bundled `domains/av-passing/` files, compiled into the binary.
@@ -196,29 +207,49 @@ impl DomainBundle {
     /// # Errors
     /// Only if a bundled file is broken (tested not to be).
     pub fn bundled_av() -> Result<DomainBundle, BundleError> {
-        use cas_av::bundled as b;
-        let files = [
-            b::DOMAIN,
-            b::LEVELS,
-            b::KAPPA,
-            b::FEEDBACK,
-            b::CAS,
-            b::HUMAN,
-        ];
-        DomainBundle::from_texts(Path::new("domains/av-passing"), &files)
+        DomainBundle::bundled("av-passing", DEFAULT_KAPPA)
     }
 
-    fn from_texts(dir: &Path, texts: &[&str; 6]) -> Result<DomainBundle, BundleError> {
-        let sources: Vec<SourceFile> = DOMAIN_FILES
-            .iter()
-            .zip(texts)
-            .map(|(name, text)| SourceFile::new(dir.join(name).display().to_string(), *text))
-            .collect();
-        DomainBundle::from_sources(dir, &sources)
+    /// The bundled domain directory `domain` (`campus` or `av-passing`), with κ₀ from its
+    /// bundled file `kappa`.
+    ///
+    /// # Errors
+    /// A domain or a κ₀ file that is not bundled (the message lists what is).
+    pub fn bundled(domain: &str, kappa: &str) -> Result<DomainBundle, BundleError> {
+        let (dir, files): (&str, &[(&str, &str)]) = match domain {
+            "campus" => ("domains/campus", &cas_campus::bundled::FILES),
+            "av-passing" => ("domains/av-passing", &cas_av::bundled::FILES),
+            other => {
+                return Err(BundleError {
+                    problems: vec![Problem::Io {
+                        path: PathBuf::from(other),
+                        message: "not a bundled domain (bundled: campus, av-passing)".into(),
+                    }],
+                });
+            }
+        };
+        let mut sources = Vec::new();
+        let mut problems = Vec::new();
+        for name in file_names(kappa) {
+            match files.iter().find(|(n, _)| *n == name) {
+                Some((_, text)) => sources.push(SourceFile::new(format!("{dir}/{name}"), *text)),
+                None => problems.push(Problem::Io {
+                    path: Path::new(dir).join(name),
+                    message: format!(
+                        "not a bundled file (bundled: {})",
+                        files.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                    ),
+                }),
+            }
+        }
+        if !problems.is_empty() {
+            return Err(BundleError { problems });
+        }
+        DomainBundle::from_sources(Path::new(dir), &sources)
     }
 
     /// Loads the six files given in [`DOMAIN_FILES`] order (each named as it should be
-    /// reported). `domain.ron` and `levels.ron` are loaded first; the files that need them are
+    /// reported; the κ₀ file may have another name, and `sources` keeps each file's own). `domain.ron` and `levels.ron` are loaded first; the files that need them are
     /// loaded only when they loaded, and every problem found is reported.
     ///
     /// # Errors
@@ -280,10 +311,9 @@ impl DomainBundle {
                     feedback,
                     cas,
                     truth,
-                    sources: DOMAIN_FILES
+                    sources: sources
                         .iter()
-                        .zip(sources)
-                        .map(|(n, s)| (n.to_string(), s.text().to_string()))
+                        .map(|s| (file_name(s.name()), s.text().to_string()))
                         .collect(),
                 })
             }
@@ -316,6 +346,13 @@ impl DomainBundle {
     ) -> Result<Box<dyn FeedbackEstimator>, cas_feedback::FeedbackError> {
         self.feedback.estimator(dm, self.levels())
     }
+}
+
+/// The last component of a source's name (`domains/campus/kappa.ron` → `kappa.ron`).
+fn file_name(name: &str) -> String {
+    Path::new(name)
+        .file_name()
+        .map_or_else(|| name.to_string(), |n| n.to_string_lossy().into_owned())
 }
 
 fn load_domain(src: &SourceFile) -> Result<Domain, Vec<Problem>> {

@@ -19,9 +19,11 @@ mod progress;
 pub mod run;
 pub mod rundir;
 pub mod spec;
+pub mod sweep;
 
 pub use bundle::{BundleError, Domain, DomainBundle, Problem};
 pub use inspect::{Inspection, Lambda, SolveReport, inspect, solve_domain};
 pub use progress::ProgressMode;
 pub use run::{RunError, RunMode, RunOptions, RunSummary, TrialSeeds, level_table, plan, run};
-pub use spec::{ExperimentSpec, LoadedSpec, SpecError, SpecOrigin};
+pub use spec::{ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant};
+pub use sweep::{SweepSummary, run_sweep};

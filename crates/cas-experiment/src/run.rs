@@ -94,6 +94,24 @@ pub struct RunOptions {
     pub argv: Vec<String>,
     /// Which trials to run ([`RunMode::Full`] by default).
     pub mode: RunMode,
+    /// Override the κ₀ file of the domain directory (the spec's `kappa`).
+    pub kappa: Option<String>,
+    /// Override the simulated human's ε (the spec's `human_epsilon`).
+    pub human_epsilon: Option<f64>,
+}
+
+impl RunOptions {
+    /// `spec` with this command line's budget, seed, κ₀ file and ε overrides applied.
+    pub fn resolve(&self, spec: &ExperimentSpec) -> ExperimentSpec {
+        let mut s = spec.resolved(self.quick, self.seed, self.trials, self.episodes);
+        if let Some(k) = &self.kappa {
+            s.kappa = k.clone();
+        }
+        if let Some(e) = self.human_epsilon {
+            s.human_epsilon = Some(e);
+        }
+        s
+    }
 }
 
 /// Why a run failed.
@@ -171,6 +189,15 @@ pub enum RunError {
         .0.display()
     )]
     NotARunDir(PathBuf),
+    /// A sweep spec given to [`run`] or [`plan`], which run one spec.
+    #[error(
+        "experiment `{0}` is a parameter sweep: run one variant with --variant NAME, or all \
+         of them (cas experiment runs each into OUT/<variant>/)"
+    )]
+    Sweep(String),
+    /// `--variant` of a spec without that variant.
+    #[error("{0}")]
+    Variant(String),
     /// Several trials failed; every failure, in trial order.
     #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
     Trials(Vec<RunError>),
@@ -811,7 +838,7 @@ fn trial_is_done(trials_dir: &Path, spec: &ExperimentSpec, trial: u32) -> bool {
         .is_ok_and(|text| text == done_text(spec, trial))
 }
 
-fn default_out(name: &str, now: Utc) -> PathBuf {
+pub(crate) fn default_out(name: &str, now: Utc) -> PathBuf {
     let base = Path::new("results").join(name);
     let stamp = now.dir_name();
     let mut dir = base.join(&stamp);
@@ -895,16 +922,15 @@ struct Prepared {
 /// says (see [`RunMode`]).
 fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, RunError> {
     let started = Utc::now();
-    let spec = loaded.spec.resolved(
-        options.quick,
-        options.seed,
-        options.trials,
-        options.episodes,
-    );
-    if spec.trials == 0 || spec.episodes == 0 {
+    if !loaded.spec.sweep.is_empty() {
+        return Err(RunError::Sweep(loaded.spec.name.clone()));
+    }
+    let spec = options.resolve(&loaded.spec);
+    let problems = spec.override_problems();
+    if !problems.is_empty() {
         return Err(spec_error(
             loaded,
-            "trials and episodes must be at least 1".into(),
+            format!("after the command-line overrides: {}", problems.join("; ")),
         ));
     }
     if let RunMode::OnlyTrial(k) = options.mode
@@ -920,7 +946,7 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         (_, Some(out)) => Some(out.clone()),
         (mode, None) => return Err(RunError::NeedsOut(mode.flag())),
     };
-    let bundle = loaded.load_domain()?;
+    let bundle = loaded.load_domain_for(&spec)?;
     let run_dir = out.unwrap_or_else(|| default_out(&spec.name, started));
     let wanted = config_text(&spec);
     let config_path = run_dir.join("config.ron");

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::bundle::{BundleError, Domain, DomainBundle};
 
 /// The bundled specs: (name, text), in documentation order.
-pub const BUILTIN: [(&str, &str); 3] = [
+pub const BUILTIN: [(&str, &str); 4] = [
     (
         "campus-single",
         include_str!("../../../domains/experiments/campus-single.ron"),
@@ -28,6 +28,10 @@ pub const BUILTIN: [(&str, &str); 3] = [
     (
         "av-passing",
         include_str!("../../../domains/experiments/av-passing.ron"),
+    ),
+    (
+        "campus-sweep",
+        include_str!("../../../domains/experiments/campus-sweep.ron"),
     ),
 ];
 
@@ -46,6 +50,13 @@ pub struct ExperimentSpec {
     pub version: u32,
     /// The domain directory, relative to the spec file.
     pub domain: String,
+    /// The κ₀ rules file inside the domain directory (default `kappa.ron`). Campus ships two:
+    /// `kappa.ron`, the paper's κ₀, and `kappa-authors.ron`, the authors' code's.
+    #[serde(default = "default_kappa")]
+    pub kappa: String,
+    /// When set, replaces the simulated human's ε from `human.ron` (in [0, 1]).
+    #[serde(default)]
+    pub human_epsilon: Option<f64>,
     /// How each episode's task is chosen.
     pub task: TaskSpec,
     /// The base seed; trial K uses streams derived from it and K (see `docs/experiments.md`).
@@ -64,6 +75,54 @@ pub struct ExperimentSpec {
     pub quick: QuickSpec,
     /// Which of the paper's reported numbers `summary.md` prints beside the run's.
     pub paper: PaperSpec,
+    /// A parameter sweep: when not empty, the spec is not run as it is but once per variant,
+    /// each its own run directory `OUT/<variant>/` (see [`ExperimentSpec::variant`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sweep: Vec<SweepVariant>,
+}
+
+fn default_kappa() -> String {
+    "kappa.ron".to_string()
+}
+
+/// One run of a parameter sweep: a name and the settings it changes in the base spec.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepVariant {
+    /// The variant's name: its run directory, and the suffix of its experiment name.
+    pub name: String,
+    /// The changes, applied in order to the base spec (an empty list runs the base spec).
+    pub set: Vec<Setting>,
+}
+
+/// One change a sweep variant makes to the base spec.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Setting {
+    /// Another κ₀ rules file of the domain directory (`kappa`).
+    Kappa(String),
+    /// The simulated human's ε (`human_epsilon`), in [0, 1].
+    HumanEpsilon(f64),
+    /// Another exploration rule (`exploration`).
+    Exploration(ExplorationSpec),
+    /// The Boltzmann temperature of a `Gated` exploration, > 0.
+    Temperature(f64),
+    /// The persistence of an `Authors` exploration, in [0, 1].
+    Persistence(f64),
+    /// The base seed (`seed`).
+    Seed(u64),
+}
+
+impl Setting {
+    fn name(&self) -> &'static str {
+        match self {
+            Setting::Kappa(_) => "Kappa",
+            Setting::HumanEpsilon(_) => "HumanEpsilon",
+            Setting::Exploration(_) => "Exploration",
+            Setting::Temperature(_) => "Temperature",
+            Setting::Persistence(_) => "Persistence",
+            Setting::Seed(_) => "Seed",
+        }
+    }
 }
 
 /// How an episode's task is chosen.
@@ -235,6 +294,9 @@ pub enum SpecError {
     /// The domain directory could not be loaded.
     #[error("{0}")]
     Domain(#[from] BundleError),
+    /// A sweep variant that the spec does not have (the message lists those it has).
+    #[error("{0}")]
+    NoVariant(String),
     /// The domain directory the spec names is not bundled (for a bundled spec).
     #[error("bundled spec `{spec}` names domain `{domain}`, which is not bundled")]
     NotBundled {
@@ -301,30 +363,55 @@ impl LoadedSpec {
     /// [`SpecError::Domain`] with every problem of the directory, or a task that does not fit
     /// the domain ([`SpecError::Invalid`]).
     pub fn load_domain(&self) -> Result<DomainBundle, SpecError> {
-        let bundle = match self.domain_dir() {
-            Some(dir) => DomainBundle::load_dir(dir)?,
+        self.load_domain_for(&self.spec)
+    }
+
+    /// Loads the domain as `spec` (this spec resolved: a sweep variant, command-line
+    /// overrides) says: its κ₀ file, its human ε, its task checked against the domain.
+    ///
+    /// # Errors
+    /// As [`LoadedSpec::load_domain`].
+    pub fn load_domain_for(&self, spec: &ExperimentSpec) -> Result<DomainBundle, SpecError> {
+        let mut bundle = match self.domain_dir() {
+            Some(dir) => DomainBundle::load_dir_with(dir, &spec.kappa)?,
             None => {
-                let last = Path::new(&self.spec.domain)
+                let last = Path::new(&spec.domain)
                     .file_name()
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default();
                 match last.as_str() {
-                    "campus" => DomainBundle::bundled_campus()?,
-                    "av-passing" => DomainBundle::bundled_av()?,
+                    "campus" | "av-passing" => DomainBundle::bundled(&last, &spec.kappa)?,
                     _ => {
                         return Err(SpecError::NotBundled {
-                            spec: self.spec.name.clone(),
-                            domain: self.spec.domain.clone(),
+                            spec: spec.name.clone(),
+                            domain: spec.domain.clone(),
                         });
                     }
                 }
             }
         };
         let src = SourceFile::new(self.source_name(), self.text.clone());
-        self.spec
-            .check_task(&bundle, &src)
+        if let Some(eps) = spec.human_epsilon {
+            bundle.truth = bundle.truth.with_epsilon(eps).map_err(|e| {
+                SpecError::Invalid(vec![src.error_at("human_epsilon", 0, e.to_string())])
+            })?;
+        }
+        spec.check_task(&bundle, &src)
             .map_err(|e| SpecError::Invalid(vec![e]))?;
         Ok(bundle)
+    }
+
+    /// The loaded spec of sweep variant `name` (same origin and text, the variant's spec).
+    ///
+    /// # Errors
+    /// [`SpecError::NoVariant`] for a variant the spec does not have.
+    pub fn variant(&self, name: &str) -> Result<LoadedSpec, SpecError> {
+        let spec = self.spec.variant(name).map_err(SpecError::NoVariant)?;
+        Ok(LoadedSpec {
+            spec,
+            origin: self.origin.clone(),
+            text: self.text.clone(),
+        })
     }
 
     /// The name errors about the spec are reported under.
@@ -346,11 +433,7 @@ impl ExperimentSpec {
             }
         };
         check(
-            !self.name.is_empty()
-                && self
-                    .name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'),
+            is_dir_name(&self.name),
             "name",
             format!(
                 "name `{}` must be non-empty and use only letters, digits, `-` and `_` (it \
@@ -424,7 +507,141 @@ impl ExperimentSpec {
                 format!("task: start and goal are both `{start}`"),
             );
         }
+        check(
+            is_plain_ron_file(&self.kappa),
+            "kappa",
+            format!(
+                "kappa `{}` must be the name of a .ron file in the domain directory (no path)",
+                self.kappa
+            ),
+        );
+        if let Some(eps) = self.human_epsilon {
+            check(
+                (0.0..=1.0).contains(&eps),
+                "human_epsilon",
+                format!("human_epsilon must be in [0, 1], got {eps}"),
+            );
+        }
+        out.extend(self.sweep_problems(src));
         out
+    }
+
+    /// The problems of the `sweep` list: names, duplicates, settings that do not fit.
+    fn sweep_problems(&self, src: &SourceFile) -> Vec<FileError> {
+        let mut out = Vec::new();
+        if self.sweep.is_empty() {
+            // Also what ends the recursion: derived specs have no sweep.
+            return out;
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        // Positions come from the base text, so derived specs are checked against an empty
+        // source, and only problems the base does not have already are reported.
+        let scratch = SourceFile::new(src.name(), String::new());
+        let base_problems: std::collections::BTreeSet<String> = match self.apply(&[]) {
+            Ok(base) => base
+                .problems(&scratch)
+                .into_iter()
+                .map(|p| p.message)
+                .collect(),
+            Err(_) => Default::default(),
+        };
+        for (i, v) in self.sweep.iter().enumerate() {
+            let needle = format!("\"{}\"", v.name);
+            let at = |message: String| {
+                let e = src.error_at(&needle, 0, message);
+                if e.line == 0 {
+                    src.error_at("sweep", 0, e.message)
+                } else {
+                    e
+                }
+            };
+            if !is_dir_name(&v.name) {
+                out.push(at(format!(
+                    "sweep variant {}: name `{}` must be non-empty and use only letters, \
+                     digits, `-` and `_` (it names a directory)",
+                    i + 1,
+                    v.name
+                )));
+            }
+            if !seen.insert(v.name.as_str()) {
+                out.push(src.error_at(
+                    &needle,
+                    1,
+                    format!("sweep variant `{}` is named twice", v.name),
+                ));
+            }
+            match self.apply(&v.set) {
+                Err(message) => out.push(at(format!("sweep variant `{}`: {message}", v.name))),
+                Ok(derived) => {
+                    for p in derived.problems(&scratch) {
+                        if !base_problems.contains(&p.message) {
+                            out.push(at(format!("sweep variant `{}`: {}", v.name, p.message)));
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The base spec with `settings` applied (the sweep itself is dropped).
+    fn apply(&self, settings: &[Setting]) -> Result<ExperimentSpec, String> {
+        let mut s = self.clone();
+        s.sweep.clear();
+        for setting in settings {
+            match (setting, &mut s.exploration) {
+                (Setting::Kappa(k), _) => s.kappa = k.clone(),
+                (Setting::HumanEpsilon(e), _) => s.human_epsilon = Some(*e),
+                (Setting::Exploration(e), _) => s.exploration = e.clone(),
+                (Setting::Seed(seed), _) => s.seed = *seed,
+                (Setting::Temperature(t), ExplorationSpec::Gated { temperature, .. }) => {
+                    *temperature = *t;
+                }
+                (Setting::Persistence(p), ExplorationSpec::Authors { persistence, .. }) => {
+                    *persistence = *p;
+                }
+                (other, exploration) => {
+                    return Err(format!(
+                        "{} does not apply to the exploration {} (Temperature needs Gated, \
+                         Persistence needs Authors; set Exploration first)",
+                        other.name(),
+                        exploration_name(exploration)
+                    ));
+                }
+            }
+        }
+        Ok(s)
+    }
+
+    /// The names of the sweep's variants, in spec order (empty for a plain spec).
+    pub fn variant_names(&self) -> Vec<&str> {
+        self.sweep.iter().map(|v| v.name.as_str()).collect()
+    }
+
+    /// The spec of sweep variant `name`: the base with the variant's settings applied, no
+    /// sweep, and the name `<base>-<variant>`.
+    ///
+    /// # Errors
+    /// A variant that does not exist (the message lists those that do), or settings that do not
+    /// fit (already refused when the spec was loaded).
+    pub fn variant(&self, name: &str) -> Result<ExperimentSpec, String> {
+        let v = self.sweep.iter().find(|v| v.name == name).ok_or_else(|| {
+            if self.sweep.is_empty() {
+                format!(
+                    "experiment `{}` has no sweep, so no variant `{name}`",
+                    self.name
+                )
+            } else {
+                format!(
+                    "experiment `{}` has no sweep variant `{name}` (it has: {})",
+                    self.name,
+                    self.variant_names().join(", ")
+                )
+            }
+        })?;
+        let mut s = self.apply(&v.set)?;
+        s.name = format!("{}-{}", self.name, v.name);
+        Ok(s)
     }
 
     /// Whether the task fits the domain (kind, room and location names).
@@ -489,6 +706,15 @@ impl ExperimentSpec {
         s
     }
 
+    /// The problems of a spec after command-line overrides, as plain messages (the overrides
+    /// have no place in the spec's text).
+    pub fn override_problems(&self) -> Vec<String> {
+        self.problems(&SourceFile::new("command line", String::new()))
+            .into_iter()
+            .map(|e| e.message)
+            .collect()
+    }
+
     /// The spec as pretty RON (every field written out).
     pub fn to_ron(&self) -> String {
         let cfg = ron::ser::PrettyConfig::new()
@@ -497,6 +723,28 @@ impl ExperimentSpec {
         let mut s = ron::ser::to_string_pretty(self, cfg).expect("a spec always serialises");
         s.push('\n');
         s
+    }
+}
+
+fn is_dir_name(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
+fn is_plain_ron_file(name: &str) -> bool {
+    name.len() > ".ron".len()
+        && name.ends_with(".ron")
+        && !name.starts_with('.')
+        && !name.contains(['/', '\\'])
+}
+
+fn exploration_name(e: &ExplorationSpec) -> &'static str {
+    match e {
+        ExplorationSpec::Gated { .. } => "Gated",
+        ExplorationSpec::Authors { .. } => "Authors",
+        ExplorationSpec::Off => "Off",
     }
 }
 

@@ -188,6 +188,20 @@ impl HumanTruth {
         self.epsilon
     }
 
+    /// The same human with noise `epsilon` instead (a parameter sweep over ε).
+    ///
+    /// # Errors
+    /// [`FeedbackError::Epsilon`] for an ε outside [0, 1].
+    pub fn with_epsilon(&self, epsilon: f64) -> Result<HumanTruth, FeedbackError> {
+        if !(0.0..=1.0).contains(&epsilon) {
+            return Err(FeedbackError::Epsilon(epsilon));
+        }
+        Ok(HumanTruth {
+            epsilon,
+            ..self.clone()
+        })
+    }
+
     /// The human's judgement of (s, a).
     ///
     /// # Panics

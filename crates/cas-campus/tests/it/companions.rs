@@ -185,10 +185,11 @@ fn levels_are_the_papers_four_with_zero_switch_cost() {
     assert_eq!(levels.switch_cost, 0.0);
 }
 
-#[test]
-fn kappa_zero_is_none_verified_exactly_on_the_224_obstacle_decisions() {
+/// Every (s, a) of the bundled model whose κ₀ under `file` is {none, verified}; every other
+/// one must be {unsupervised}.
+fn restricted_pairs(file: &str, text: &str) -> Vec<(StateId, String)> {
     let m = Campus::bundled().unwrap().model().clone();
-    let kappa: KappaFile = parse("kappa.ron", bundled::KAPPA);
+    let kappa: KappaFile = parse(file, text);
     let levels = level_names();
     assert!(kappa.default.iter().all(|l| levels.contains(l)));
     let rules: Vec<(CompiledPattern, &Vec<String>)> = kappa
@@ -199,7 +200,7 @@ fn kappa_zero_is_none_verified_exactly_on_the_224_obstacle_decisions() {
             (compile(&m, &r.when, &r.actions, true), &r.allow)
         })
         .collect();
-    let mut restricted = 0;
+    let mut restricted = Vec::new();
     for i in 0..m.n_states() {
         let s = StateId::new(i);
         for a in m.action_names() {
@@ -208,16 +209,43 @@ fn kappa_zero_is_none_verified_exactly_on_the_224_obstacle_decisions() {
                 .iter()
                 .find(|(p, _)| p.matches(&m, s, aid))
                 .map_or(&kappa.default, |(_, allow)| allow);
-            if flagged(&m, s, a) {
-                assert_eq!(allow, &["none", "verified"], "{} {a}", m.state_name(s));
-                restricted += 1;
+            if allow == &["none", "verified"] {
+                restricted.push((s, a.to_string()));
             } else {
                 assert_eq!(allow, &["unsupervised"], "{} {a}", m.state_name(s));
             }
         }
     }
+    restricted
+}
+
+#[test]
+fn authors_kappa_zero_is_none_verified_exactly_on_the_224_obstacle_decisions() {
+    let m = Campus::bundled().unwrap().model().clone();
+    let restricted = restricted_pairs("kappa-authors.ron", bundled::KAPPA_AUTHORS);
+    for (s, a) in &restricted {
+        assert!(flagged(&m, *s, a), "{} {a}", m.state_name(*s));
+    }
     // 47 doors × 4 headings (closed) + 3 crosswalks × 4 headings × 3 traffic levels.
-    assert_eq!(restricted, 224);
+    assert_eq!(restricted.len(), 224);
+}
+
+#[test]
+fn papers_kappa_zero_is_none_verified_on_every_action_of_every_obstacle_state() {
+    let m = Campus::bundled().unwrap().model().clone();
+    let obstacle = |s: StateId| {
+        m.feature(s, "obstacle") == Some("crosswalk") || m.feature(s, "door") == Some("closed")
+    };
+    let restricted = restricted_pairs("kappa.ron", bundled::KAPPA);
+    let n_actions = m.action_names().len();
+    let obstacle_states = (0..m.n_states())
+        .map(StateId::new)
+        .filter(|&s| obstacle(s))
+        .count();
+    assert!(restricted.iter().all(|(s, _)| obstacle(*s)));
+    // The same 224 obstacle states as the authors' decisions, each with every action.
+    assert_eq!(obstacle_states, 224);
+    assert_eq!(restricted.len(), obstacle_states * n_actions);
 }
 
 #[test]

@@ -3,6 +3,7 @@
 
 mod bundle;
 mod runs;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 

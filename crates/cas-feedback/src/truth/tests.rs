@@ -157,3 +157,23 @@ fn programmatic_truths_are_validated() {
     .unwrap();
     assert_eq!(h.kappa_profile(&dm, &three), Err(FeedbackError::Mismatch));
 }
+
+#[test]
+fn with_epsilon_changes_only_the_noise() {
+    let h = load(HUMAN).unwrap();
+    let dm = campus();
+    let (door2, open) = (dm.state_id("door2").unwrap(), dm.action_id("open").unwrap());
+    let quiet = h.with_epsilon(0.0).unwrap();
+    assert_eq!(quiet.epsilon(), 0.0);
+    assert_eq!(quiet.judgement(door2, open), h.judgement(door2, open));
+    assert_eq!(
+        quiet
+            .lambda_h(door2, open, Level::new(1))
+            .prob(Signal::Approve),
+        0.0
+    );
+    assert_eq!(
+        h.with_epsilon(1.5).unwrap_err().to_string(),
+        FeedbackError::Epsilon(1.5).to_string()
+    );
+}
