@@ -34,7 +34,8 @@ pub struct Step {
     pub signal: Option<Signal>,
     /// The level gated exploration asked permission for, and the answer.
     pub permission: Option<(Level, bool)>,
-    /// C̄(s̄, (a, level)), charged whatever the signal.
+    /// The step's cost: C̄(s̄, (a, level)) with the expected signal cost replaced by the cost
+    /// of the signal received (`HumanCost::signal_cost`; C̄ itself when no signal has a cost).
     pub cost: f64,
     /// The domain state the step led to.
     pub next_state: StateId,
@@ -72,7 +73,7 @@ pub struct PermissionRequest {
 pub struct EpisodeLog {
     /// V̄(s̄₀) of the plan made at the episode start (under λ̂ and κ as they were then).
     pub expected_cost: f64,
-    /// The sum of C̄ over every executed step.
+    /// The sum of the executed steps' costs ([`Step::cost`]).
     pub realised_cost: f64,
     /// Every executed step, in order.
     pub steps: Vec<Step>,
@@ -317,6 +318,9 @@ impl Agent {
                     }
                 }
             }
+            // What this step cost given the signal actually received (C̄ holds its
+            // expectation under λ̂); the same as C̄ when no signal has a cost.
+            let cost = cas.step_cost(s_bar, a, level, signal).unwrap_or(cost);
             let next = pick(&succ, rng.random::<f64>());
             log.steps.push(Step {
                 state: s,

@@ -15,7 +15,8 @@
 //!
 //! Every signal is recorded at once (`observe`); λ̂ is refitted at the next episode start (as in
 //! the authors' code; re-plans within an episode use the episode-start λ̂). The realised cost
-//! is the sum of C̄ over executed steps. After ⊖ or ⊘ the agent re-plans from where it is with
+//! is the sum of C̄ over executed steps, each with its expected signal cost (ρ(σ), if the
+//! human model prices signals) replaced by the cost of the signal received. After ⊖ or ⊘ the agent re-plans from where it is with
 //! that (s, a) at that level forbidden for the rest of the episode; if that would empty κ(s, a)
 //! it keeps only the manual levels (the human can always do the action), and if ℒ has no
 //! manual level it keeps κ(s, a) as it is (the agent may ask again). An episode that reaches

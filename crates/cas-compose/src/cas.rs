@@ -4,7 +4,7 @@ use std::fmt;
 
 use cas_autonomy::{AutonomyCost, AutonomyProfile, Level, Levels, Mode};
 use cas_domain::{ActionId, DomainModel, Ssp, StateId, Successor};
-use cas_feedback::{FeedbackProfile, HumanCost, HumanTransition};
+use cas_feedback::{FeedbackProfile, HumanCost, HumanTransition, Signal};
 
 use crate::{CasConfig, OverrideEffect};
 
@@ -330,9 +330,43 @@ impl<'a> Cas<'a> {
 
     fn cost_of(&self, s: StateId, previous: Level, r: usize, a: ActionId, l: Level) -> f64 {
         let w = self.parts.config.weights;
+        let rho = self.parts.human_cost;
+        let signals = if rho.has_signal_costs() {
+            rho.expected_signal_cost(&self.parts.feedback.get_row(r, l))
+        } else {
+            0.0
+        };
         w.domain * self.parts.domain.row_cost(r)
             + w.autonomy * self.parts.autonomy_cost.cost(s, previous, a, l)
-            + w.human * self.parts.human_cost.cost(l)
+            + w.human * (rho.cost(l) + signals)
+    }
+
+    /// The cost of one executed step of (a, l) at s̄ when the human answered `signal`:
+    /// C̄(s̄, (a, l)) with the expected signal cost Σ_σ λ(σ)·ρ(σ) replaced by ρ(signal) (the
+    /// same as C̄ when no signal has a cost). `None` if `a` is not applicable in s or `l` is
+    /// not a level.
+    ///
+    /// # Panics
+    /// If `s_bar` is out of range.
+    pub fn step_cost(
+        &self,
+        s_bar: StateId,
+        a: ActionId,
+        l: Level,
+        signal: Option<Signal>,
+    ) -> Option<f64> {
+        let (s, previous) = self.index.split_state(s_bar);
+        if l.index() >= self.index.n_levels {
+            return None;
+        }
+        let r = self.parts.domain.row_of(s, a)?;
+        let w = self.parts.config.weights;
+        let rho = self.parts.human_cost;
+        Some(
+            w.domain * self.parts.domain.row_cost(r)
+                + w.autonomy * self.parts.autonomy_cost.cost(s, previous, a, l)
+                + w.human * (rho.cost(l) + signal.map_or(0.0, |x| rho.signal_cost(x))),
+        )
     }
 
     /// Q(s̄, (a, l)) = C̄(s̄, (a, l)) + Σ_s̄′ T̄(s̄, (a, l), s̄′)·V(s̄′) for *any* level l, allowed

@@ -65,6 +65,14 @@ pub enum FeedbackError {
         /// The offending value.
         value: f64,
     },
+    /// A signal cost ρ(σ) that is negative or not finite.
+    #[error("cost of signal `{signal}` must be finite and non-negative, got {value}")]
+    SignalCost {
+        /// The signal's name.
+        signal: String,
+        /// The offending value.
+        value: f64,
+    },
     /// ε outside [0, 1].
     #[error("epsilon must be a probability in [0, 1], got {0}")]
     Epsilon(f64),

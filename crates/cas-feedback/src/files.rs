@@ -10,13 +10,15 @@ use serde::de::{Deserializer, MapAccess, Visitor};
 
 use crate::{
     CountsEstimator, FeedbackError, FeedbackEstimator, HumanCost, HumanTransition,
-    LogisticEstimator,
+    LogisticEstimator, Signal,
 };
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FeedbackFile {
     human_cost: CostMap,
+    #[serde(default)]
+    signal_cost: CostMap,
     estimator: EstimatorFile,
     human_transition: TransitionFile,
     #[serde(default)]
@@ -49,6 +51,7 @@ enum TransitionFile {
 pub type DomainTakeover<'a> = &'a dyn Fn(StateId, ActionId) -> Vec<(StateId, f64)>;
 
 /// A RON map kept as a list, so a level given twice is noticed.
+#[derive(Default)]
 struct CostMap(Vec<(String, f64)>);
 
 impl<'de> Deserialize<'de> for CostMap {
@@ -57,7 +60,7 @@ impl<'de> Deserialize<'de> for CostMap {
         impl<'de> Visitor<'de> for V {
             type Value = CostMap;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a map from level name to cost")
+                f.write_str("a map from name to cost")
             }
             fn visit_map<M: MapAccess<'de>>(self, mut m: M) -> Result<CostMap, M::Error> {
                 let mut out = Vec::new();
@@ -69,6 +72,41 @@ impl<'de> Deserialize<'de> for CostMap {
         }
         d.deserialize_map(V)
     }
+}
+
+/// `signal_cost: {"override": 3.0, …}`: names checked, each signal at most once, every cost
+/// finite and ≥ 0. ∅ and ⊕ may be priced too (the human's effort of watching or approving).
+fn signal_costs(
+    src: &SourceFile,
+    rho: HumanCost,
+    entries: &[(String, f64)],
+) -> Result<HumanCost, FileError> {
+    let mut costs: Vec<(Signal, f64)> = Vec::new();
+    for (name, value) in entries {
+        let at = |occurrence: usize, message: String| {
+            src.error_at(&quoted(name), occurrence, format!("signal_cost: {message}"))
+        };
+        let Some(signal) = Signal::from_name(name) else {
+            return Err(at(
+                0,
+                format!(
+                    "unknown signal `{name}` (known: {})",
+                    Signal::ALL.map(Signal::name).join(", ")
+                ),
+            ));
+        };
+        if costs.iter().any(|(s, _)| *s == signal) {
+            return Err(at(1, format!("signal `{name}` is given twice")));
+        }
+        costs.push((signal, *value));
+    }
+    rho.with_signal_costs(&costs).map_err(|e| {
+        let name = match &e {
+            FeedbackError::SignalCost { signal, .. } => quoted(signal),
+            _ => "signal_cost".to_string(),
+        };
+        src.error_at(&name, 0, format!("signal_cost: {e}"))
+    })
 }
 
 /// Which estimator λ̂ uses, as configured (validated against a domain when loaded).
@@ -130,7 +168,7 @@ impl EstimatorSpec {
 /// The contents of `feedback.ron`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FeedbackConfig {
-    /// ρ, one cost per level.
+    /// ρ: one cost per level (`human_cost`) and, optionally, one per signal (`signal_cost`).
     pub human_cost: HumanCost,
     /// λ̂'s estimator.
     pub estimator: EstimatorSpec,
@@ -211,7 +249,10 @@ impl FeedbackConfig {
                 }
             }
         }
-        let human_cost = HumanCost::new(levels, rho).map_err(|e| src.error(e.to_string()))?;
+        let mut human_cost = HumanCost::new(levels, rho).map_err(|e| src.error(e.to_string()))?;
+        if !file.signal_cost.0.is_empty() {
+            human_cost = signal_costs(src, human_cost, &file.signal_cost.0)?;
+        }
         let estimator = match file.estimator {
             EstimatorFile::Counts { key, prior } => EstimatorSpec::Counts { key, prior },
             EstimatorFile::Logistic {

@@ -3,15 +3,24 @@
 use cas_autonomy::{Level, Levels, RowIndex};
 use cas_domain::{ActionId, DomainModel, StateId, Successor};
 
-use crate::FeedbackError;
+use crate::{FeedbackError, Signal, SignalDist};
 
-/// The human cost ρ(l) ≥ 0 of operating at level l.
+fn slot(signal: Signal) -> usize {
+    signal.slot()
+}
+
+/// The human cost ρ ≥ 0: one cost per level, charged for every action taken at that level,
+/// plus an optional cost per signal, charged when the human gives it.
 ///
-/// The paper's ρ: S × ℒ × A × ℒ → ℝ⁺ may depend on everything; the files (and the authors'
-/// code) give one cost per level, charged for every action taken at that level.
+/// The paper's ρ: S × ℒ × A × ℒ → ℝ⁺ may depend on everything; the files give ρ(l) per level
+/// (the authors' ρ) and a cost per signal (the authors' CAS-jl charged an override penalty
+/// μ(⊘), and ⊖ 1 / ⊘ 3 in its four-level version, casjl-obstacle.md §2.2). In C̄ the signal
+/// part enters as its expectation under λ: ρ(l) + Σ_σ λ(σ | s, a, l)·ρ(σ).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HumanCost {
     costs: Vec<f64>,
+    /// ρ(σ) in the order of [`Signal::ALL`]; all zero unless set.
+    signal_costs: [f64; 4],
 }
 
 impl HumanCost {
@@ -34,7 +43,65 @@ impl HumanCost {
                 });
             }
         }
-        Ok(HumanCost { costs })
+        Ok(HumanCost {
+            costs,
+            signal_costs: [0.0; 4],
+        })
+    }
+
+    /// The same ρ with the cost of each listed signal set (signals not listed cost 0).
+    ///
+    /// # Errors
+    /// A negative or non-finite cost ([`FeedbackError::SignalCost`]).
+    ///
+    /// ```
+    /// use cas_autonomy::Levels;
+    /// use cas_feedback::{HumanCost, Signal, SignalDist};
+    /// use cas_autonomy::Mode;
+    /// let rho = HumanCost::new(&Levels::paper(), vec![10.0, 1.0, 1.0, 0.0])
+    ///     .unwrap()
+    ///     .with_signal_costs(&[(Signal::Override, 3.0)])
+    ///     .unwrap();
+    /// // At a supervised level the human overrides with probability 0.25.
+    /// let lambda = SignalDist::of_mode(Mode::Supervised, 0.75);
+    /// assert_eq!(rho.expected_signal_cost(&lambda), 0.75);
+    /// ```
+    pub fn with_signal_costs(
+        mut self,
+        costs: &[(Signal, f64)],
+    ) -> Result<HumanCost, FeedbackError> {
+        for &(signal, value) in costs {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(FeedbackError::SignalCost {
+                    signal: signal.name().to_string(),
+                    value,
+                });
+            }
+            self.signal_costs[slot(signal)] = value;
+        }
+        Ok(self)
+    }
+
+    /// ρ(σ), the cost of the human giving signal σ (0 unless set).
+    pub fn signal_cost(&self, signal: Signal) -> f64 {
+        self.signal_costs[slot(signal)]
+    }
+
+    /// Σ_σ λ(σ)·ρ(σ): the expected signal cost of an action whose signals follow `lambda`
+    /// (0 for a level without signals, or when no signal costs anything).
+    pub fn expected_signal_cost(&self, lambda: &SignalDist) -> f64 {
+        if self.signal_costs == [0.0; 4] {
+            return 0.0;
+        }
+        lambda
+            .iter()
+            .map(|(sig, p)| p * self.signal_cost(sig))
+            .sum()
+    }
+
+    /// Whether any signal has a cost.
+    pub fn has_signal_costs(&self) -> bool {
+        self.signal_costs != [0.0; 4]
     }
 
     /// ρ(l).

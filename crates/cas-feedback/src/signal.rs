@@ -64,7 +64,22 @@ impl Signal {
         }
     }
 
-    fn slot(self) -> usize {
+    /// The signal's name in files and CSVs: `none`, `approve`, `disapprove`, `override`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Signal::None => "none",
+            Signal::Approve => "approve",
+            Signal::Disapprove => "disapprove",
+            Signal::Override => "override",
+        }
+    }
+
+    /// The signal called `name` (see [`Signal::name`]).
+    pub fn from_name(name: &str) -> Option<Signal> {
+        Signal::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    pub(crate) fn slot(self) -> usize {
         match self {
             Signal::None => 0,
             Signal::Approve => 1,

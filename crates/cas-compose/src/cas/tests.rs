@@ -571,3 +571,58 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn signal_costs_enter_c_bar_as_their_expectation_and_a_step_as_the_signal_received() {
+    let mut f = Fixture::new(three_states());
+    f.rho = f
+        .rho
+        .clone()
+        .with_signal_costs(&[(Signal::Disapprove, 1.0), (Signal::Override, 3.0)])
+        .unwrap();
+    // Verified: λ(⊖) = 0.4, so 3 (C) + 0.5 (μ) + 2 (ρ) + 0.4·1.
+    assert_eq!(
+        row(&f, "s1", UNSUPERVISED, "open", VERIFIED),
+        "(s1,unsupervised) open@verified -> (s1,verified) 0.58, (s2,verified) 0.42 | cost 5.9"
+    );
+    // Supervised: λ(⊘) = 0.1, so 3 + 0.5 + 1 + 0.1·3 = 4.8; manual and unsupervised unchanged.
+    let cas = f.cas();
+    let ix = cas.index();
+    let (s1, open) = (
+        f.dm.state_id("s1").unwrap(),
+        f.dm.action_id("open").unwrap(),
+    );
+    let s_bar = ix.state(s1, UNSUPERVISED);
+    let c = |l| cas.cost(s_bar, ix.action(open, l));
+    assert!((c(SUPERVISED) - 4.8).abs() < 1e-12, "{}", c(SUPERVISED));
+    assert_eq!((c(NONE), c(UNSUPERVISED)), (13.5, 3.0));
+    // One executed step pays the signal it got.
+    let step = |l, sig| cas.step_cost(s_bar, open, l, sig).unwrap();
+    assert_eq!(
+        step(SUPERVISED, Some(Signal::Override)),
+        3.0 + 0.5 + 1.0 + 3.0
+    );
+    assert_eq!(step(SUPERVISED, Some(Signal::None)), 4.5);
+    assert_eq!(step(VERIFIED, Some(Signal::Disapprove)), 6.5);
+    assert_eq!(step(UNSUPERVISED, None), c(UNSUPERVISED));
+    assert_eq!(
+        cas.step_cost(s_bar, f.dm.action_id("go").unwrap(), VERIFIED, None),
+        None
+    );
+    // Without signal costs a step costs exactly C̄, whatever the signal.
+    let g = Fixture::new(three_states());
+    let plain = g.cas();
+    for l in [NONE, VERIFIED, SUPERVISED, UNSUPERVISED] {
+        for sig in [None, Some(Signal::Approve), Some(Signal::Override)] {
+            assert_eq!(
+                plain.step_cost(s_bar, open, l, sig).unwrap(),
+                plain.cost(s_bar, plain.index().action(open, l))
+            );
+        }
+    }
+    let bad = g.rho.clone().with_signal_costs(&[(Signal::Override, -1.0)]);
+    assert_eq!(
+        bad.unwrap_err().to_string(),
+        "cost of signal `override` must be finite and non-negative, got -1"
+    );
+}

@@ -133,3 +133,36 @@ fn domain_takeover_needs_a_domain_that_defines_one() {
         "{err}"
     );
 }
+
+#[test]
+fn signal_costs_are_optional_named_and_checked() {
+    assert!(!load(FEEDBACK).unwrap().human_cost.has_signal_costs());
+    let with = |costs: &str| {
+        FEEDBACK.replace(
+            "    estimator:",
+            &format!("    signal_cost: {costs},\n    estimator:"),
+        )
+    };
+    let cfg = load(&with(r#"{"disapprove": 1.0, "override": 3.0}"#)).unwrap();
+    let rho = &cfg.human_cost;
+    assert_eq!(
+        Signal::ALL.map(|s| rho.signal_cost(s)),
+        [0.0, 0.0, 1.0, 3.0]
+    );
+    assert_eq!(
+        err(&with(r#"{"overide": 3.0}"#)),
+        "feedback.ron:3:19: signal_cost: unknown signal `overide` (known: none, approve, \
+         disapprove, override)"
+    );
+    assert_eq!(
+        err(&with(r#"{"override": 3.0, "override": 1.0}"#)),
+        "feedback.ron:3:36: signal_cost: signal `override` is given twice"
+    );
+    assert_eq!(
+        err(&with(r#"{"override": -3.0}"#)),
+        "feedback.ron:3:19: signal_cost: cost of signal `override` must be finite and \
+         non-negative, got -3"
+    );
+    let e = err(&with(r#"{"override": "high"}"#));
+    assert!(e.starts_with("feedback.ron:3:"), "{e}");
+}
