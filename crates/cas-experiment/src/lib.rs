@@ -1,3 +1,5 @@
+#![doc = include_str!("../README.md")]
+//!
 //! The experiment layer of `cas`: a domain directory loaded into a whole CAS
 //! ([`bundle::DomainBundle`]), experiment specifications ([`spec`]), and the runner that repeats
 //! the learning loop over seeded, parallel trials and writes a run directory ([`run`]).
