@@ -20,8 +20,12 @@ pub fn expected_trials(dir: &std::path::Path) -> Option<u32> {
         .and_then(|n| u32::try_from(n).ok())
 }
 
-/// Rebuilds `metrics/` and says which trials are missing.
+/// Rebuilds `metrics/` and says which trials are missing; of a sweep directory, every
+/// variant's, then `sweep.md`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(sweep) = cas_experiment::sweep::sweep_of(&args.dir)? {
+        return crate::plot::each_variant(&args.dir, &sweep, |dir| run(Args { dir }));
+    }
     let options = AggregateOptions {
         expected_trials: expected_trials(&args.dir),
     };

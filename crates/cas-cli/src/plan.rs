@@ -121,27 +121,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         shell_quote(&args.out.join("joblog").display().to_string()),
         shell_quote(&path.display().to_string())
     );
-    if loaded.spec.sweep.is_empty() {
-        println!(
-            "then: {} plot {}",
-            shell_quote(&args.cas),
-            shell_quote(&args.out.display().to_string())
-        );
-    } else {
-        // Resuming a sweep skips every finished trial, aggregates each variant and writes
-        // sweep.md.
-        let mut words = vec![args.cas.clone(), "experiment".into(), args.spec.clone()];
-        words.extend(args.overrides.words());
-        words.extend(["--resume".into(), args.out.display().to_string()]);
-        println!(
-            "then: {}",
-            words
-                .iter()
-                .map(|w| shell_quote(w))
-                .collect::<Vec<_>>()
-                .join(" ")
-        );
-    }
+    // `cas plot` of a sweep directory rebuilds every variant, then sweep.md.
+    println!(
+        "then: {} plot {}",
+        shell_quote(&args.cas),
+        shell_quote(&args.out.display().to_string())
+    );
     Ok(())
 }
 

@@ -32,8 +32,36 @@ fn paper(dir: &std::path::Path) -> PaperReference {
     }
 }
 
-/// Rebuilds the derived files and lists what was written.
+/// Runs `f` on every variant directory of the sweep in `dir` that exists, then rebuilds
+/// `dir/sweep.md`.
+pub fn each_variant(
+    dir: &std::path::Path,
+    sweep: &cas_experiment::LoadedSpec,
+    mut f: impl FnMut(PathBuf) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    for name in sweep.spec.variant_names() {
+        let variant = cas_experiment::sweep::variant_dir(dir, name);
+        if variant.join("config.ron").exists() {
+            println!("{name}:");
+            f(variant)?;
+        } else {
+            println!(
+                "{name}: not started ({} has no config.ron)",
+                variant.display()
+            );
+        }
+    }
+    cas_experiment::sweep::rebuild_table(dir)?;
+    println!("sweep table: {}", dir.join("sweep.md").display());
+    Ok(())
+}
+
+/// Rebuilds the derived files and lists what was written; of a sweep directory, every
+/// variant's, then `sweep.md`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(sweep) = cas_experiment::sweep::sweep_of(&args.dir)? {
+        return each_variant(&args.dir, &sweep, |dir| run(Args { dir }));
+    }
     let options = AggregateOptions {
         expected_trials: expected_trials(&args.dir),
     };

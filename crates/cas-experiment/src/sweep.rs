@@ -13,7 +13,7 @@ use serde::Deserialize;
 
 use crate::run::{RunError, RunMode, RunOptions, RunSummary, default_out, plan, run};
 use crate::rundir::{self, Utc, write_atomic};
-use crate::spec::{LoadedSpec, Setting};
+use crate::spec::{LoadedSpec, Setting, SpecOrigin};
 
 /// What a sweep run reports.
 #[derive(Clone, Debug)]
@@ -115,6 +115,45 @@ pub fn run_sweep(
         }
     };
     Ok(SweepSummary { dir, runs, table })
+}
+
+/// The sweep spec of the sweep directory `dir` (its `sweep.ron`), if `dir` is one.
+///
+/// # Errors
+/// A `sweep.ron` that cannot be read or parsed, or is not a sweep.
+pub fn sweep_of(dir: &Path) -> Result<Option<LoadedSpec>, RunError> {
+    let path = dir.join("sweep.ron");
+    let text = match fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(rundir::io(&path)(e).into()),
+    };
+    let src = cas_domain::SourceFile::new(path.display().to_string(), text);
+    let loaded = LoadedSpec::parse(&src, SpecOrigin::File(path.clone()))?;
+    if loaded.spec.sweep.is_empty() {
+        return Err(RunError::Variant(format!(
+            "{} is not a sweep (it has no `sweep` list)",
+            path.display()
+        )));
+    }
+    Ok(Some(loaded))
+}
+
+/// Rewrites `dir/sweep.md` from the variants' `metrics/` (after `cas aggregate` or `cas plot`
+/// of the variants) and returns its text.
+///
+/// # Errors
+/// As [`sweep_of`], with `dir` not a sweep directory; a metrics file that cannot be read.
+pub fn rebuild_table(dir: &Path) -> Result<String, RunError> {
+    let loaded = sweep_of(dir)?.ok_or_else(|| {
+        RunError::Variant(format!(
+            "{} is not a sweep directory (no sweep.ron)",
+            dir.display()
+        ))
+    })?;
+    let table = sweep_table(&loaded, dir)?;
+    write_atomic(&dir.join("sweep.md"), table.as_bytes())?;
+    Ok(table)
 }
 
 #[derive(Deserialize)]
