@@ -19,7 +19,7 @@ use cas_autonomy::{KappaRules, Levels, LevelsConfig};
 use cas_av::AvPassing;
 use cas_campus::Campus;
 use cas_compose::CasConfig;
-use cas_domain::{DomainModel, SourceFile};
+use cas_domain::{DomainModel, FileError, SourceFile};
 use cas_experiment::bundle::DOMAIN_FILES;
 use cas_experiment::{DomainBundle, LoadedSpec, SpecOrigin};
 use cas_feedback::{FeedbackConfig, HumanTruth};
@@ -300,14 +300,19 @@ impl Context {
     fn load(&self, kind: Kind, src: &SourceFile, md: &Path) -> Result<(), String> {
         let (dm, lv) = (&self.model, &self.levels);
         let s = |e: &dyn fmt::Display| e.to_string();
+        // The file loaders report every problem, one per line.
+        let all = |es: Vec<FileError>| {
+            es.iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
         match kind {
-            Kind::Levels => LevelsConfig::load(src).map(drop).map_err(|e| s(&e)),
-            Kind::Kappa => KappaRules::load(src, dm, lv).map(drop).map_err(|e| s(&e)),
-            Kind::Feedback => FeedbackConfig::load(src, dm, lv)
-                .map(drop)
-                .map_err(|e| s(&e)),
-            Kind::Cas => CasConfig::load(src, lv).map(drop).map_err(|e| s(&e)),
-            Kind::Human => HumanTruth::load(src, dm, lv).map(drop).map_err(|e| s(&e)),
+            Kind::Levels => LevelsConfig::load(src).map(drop).map_err(all),
+            Kind::Kappa => KappaRules::load(src, dm, lv).map(drop).map_err(all),
+            Kind::Feedback => FeedbackConfig::load(src, dm, lv).map(drop).map_err(all),
+            Kind::Cas => CasConfig::load(src, lv).map(drop).map_err(all),
+            Kind::Human => HumanTruth::load(src, dm, lv).map(drop).map_err(all),
             Kind::Domain => {
                 // As cas-experiment decides: a campus file has a `map`, an AV file `locations`.
                 let value: ron::Value = ron::from_str(src.text()).map_err(|e| s(&e))?;

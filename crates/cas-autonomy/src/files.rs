@@ -6,11 +6,19 @@
 
 use std::collections::BTreeMap;
 
-use cas_domain::{ActionFilter, ActionId, DomainModel, FileError, Pattern, SourceFile, StateId};
+use cas_domain::{
+    ActionFilter, ActionId, DomainModel, FileError, Pattern, SourceFile, StateId, in_file_order,
+};
 use serde::Deserialize;
 
-use crate::rules::{FirstMatch, anchor, error_after, locate_after, pattern_error, quoted};
-use crate::{Adjacency, AutonomyProfile, Level, LevelSet, Levels, LevelsError, Mode, SwitchCost};
+use crate::rules::{
+    FirstMatch, anchor, error_after, just_after, locate_after, names_in_order, pattern_errors,
+    quoted,
+};
+use crate::{
+    Adjacency, AutonomyProfile, Level, LevelSet, Levels, LevelsError, Mode, SwitchCost,
+    UnknownLevel,
+};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -61,53 +69,105 @@ impl LevelsConfig {
     /// Parses and validates `levels.ron`.
     ///
     /// # Errors
-    /// A [`FileError`] naming the file and line: RON syntax or schema errors, no level, more
-    /// than 16, a duplicate or empty name, an edge naming an unknown level or a level and
-    /// itself, a negative or non-finite `switch_cost`.
-    pub fn load(src: &SourceFile) -> Result<LevelsConfig, FileError> {
-        let file: LevelsFile = src.parse()?;
+    /// Every problem found, in file order, each naming the file and line: a RON syntax or
+    /// schema error (alone: parsing stops there), no level, more than 16, a duplicate or empty
+    /// name, an edge naming an unknown level or a level and itself, a negative or non-finite
+    /// `switch_cost`.
+    pub fn load(src: &SourceFile) -> Result<LevelsConfig, Vec<FileError>> {
+        let file: LevelsFile = src.parse().map_err(|e| vec![e])?;
+        let mut errors = Vec::new();
+        let levels_at = || src.locate("levels", 0);
+        let n = file.levels.len();
+        if n == 0 {
+            errors.push(error_after(
+                src,
+                None,
+                "levels",
+                LevelsError::Empty.to_string(),
+            ));
+        } else if n > LevelSet::CAPACITY {
+            errors.push(error_after(
+                src,
+                None,
+                "levels",
+                LevelsError::TooMany(n).to_string(),
+            ));
+        }
+        // The k-th entry named N is the (number of earlier entries named N)-th occurrence of
+        // `"N"` after `levels:`, which tells repeated names apart.
+        let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+        for entry in &file.levels {
+            let name = entry.name.as_str();
+            let occurrence = seen.entry(name).or_insert(0);
+            let problem = if name.is_empty() {
+                Some(LevelsError::EmptyName)
+            } else if *occurrence > 0 {
+                Some(LevelsError::DuplicateName(name.to_string()))
+            } else {
+                None
+            };
+            if let Some(problem) = problem {
+                let message = problem.to_string();
+                errors.push(nth_after(
+                    src,
+                    levels_at(),
+                    &quoted(name),
+                    *occurrence,
+                    message,
+                ));
+            }
+            *occurrence += 1;
+        }
         let adjacency = match &file.adjacency {
-            AdjacencyFile::Ordered => Adjacency::Ordered,
+            AdjacencyFile::Ordered => Some(Adjacency::Ordered),
             AdjacencyFile::Edges(edges) => {
                 let from = src.locate("Edges", 0);
+                let known = || {
+                    let mut known: Vec<&str> = Vec::new();
+                    for l in &file.levels {
+                        if !l.name.is_empty() && !known.contains(&l.name.as_str()) {
+                            known.push(&l.name);
+                        }
+                    }
+                    known.join(", ")
+                };
+                let level = |name: &str| {
+                    file.levels
+                        .iter()
+                        .position(|l| l.name == name)
+                        .map(Level::new)
+                };
                 let mut resolved = Vec::with_capacity(edges.len());
+                let mut unknown: Vec<&str> = Vec::new();
                 for (a, b) in edges {
-                    let level = |name: &str| {
-                        file.levels
-                            .iter()
-                            .position(|l| l.name == name)
-                            .map(Level::new)
-                            .ok_or_else(|| {
-                                let known: Vec<&str> =
-                                    file.levels.iter().map(|l| l.name.as_str()).collect();
-                                error_after(
-                                    src,
-                                    from,
-                                    &quoted(name),
-                                    format!(
-                                        "adjacency edge names unknown level `{name}` (known: {})",
-                                        known.join(", ")
-                                    ),
-                                )
-                            })
-                    };
-                    resolved.push((level(a)?, level(b)?));
+                    for name in [a, b] {
+                        if level(name).is_none() {
+                            unknown.push(name);
+                        }
+                    }
+                    if a == b {
+                        errors.push(error_after(
+                            src,
+                            None,
+                            "Edges",
+                            LevelsError::SelfEdge(a.clone()).to_string(),
+                        ));
+                    }
+                    if let (Some(la), Some(lb)) = (level(a), level(b)) {
+                        resolved.push((la, lb));
+                    }
                 }
-                Adjacency::Edges(resolved)
+                errors.extend(names_in_order(src, from, unknown, |name| {
+                    format!(
+                        "adjacency edge names unknown level `{name}` (known: {})",
+                        known()
+                    )
+                }));
+                Some(Adjacency::Edges(resolved))
             }
         };
-        let levels = Levels::new(
-            file.levels.iter().map(|l| (l.name.clone(), l.mode)),
-            adjacency,
-        )
-        .map_err(|e| match &e {
-            LevelsError::DuplicateName(name) => src.error_at(&quoted(name), 1, e.to_string()),
-            LevelsError::EmptyName => src.error_at("\"\"", 0, e.to_string()),
-            LevelsError::SelfEdge(_) => src.error_at("Edges", 0, e.to_string()),
-            _ => src.error_at("levels", 0, e.to_string()),
-        })?;
         if !(file.switch_cost.is_finite() && file.switch_cost >= 0.0) {
-            return Err(src.error_at(
+            errors.push(src.error_at(
                 "switch_cost",
                 0,
                 format!(
@@ -116,12 +176,49 @@ impl LevelsConfig {
                 ),
             ));
         }
+        let levels = match adjacency {
+            Some(adjacency) if errors.is_empty() => Levels::new(
+                file.levels.iter().map(|l| (l.name.clone(), l.mode)),
+                adjacency,
+            )
+            // Every problem `Levels::new` can find was checked above; should it find another,
+            // it is still reported, at the list of levels.
+            .map_err(|e| vec![error_after(src, None, "levels", e.to_string())])?,
+            _ => return Err(in_file_order(errors)),
+        };
         Ok(LevelsConfig {
             levels,
             autonomy_cost: SwitchCost {
                 switch_cost: file.switch_cost,
             },
         })
+    }
+}
+
+/// An error at the `n`-th (0-based) occurrence of `needle` at or after `from` (anywhere if
+/// `from` is `None`); at the last occurrence found, or `from`, when there are fewer.
+fn nth_after(
+    src: &SourceFile,
+    from: Option<(usize, usize)>,
+    needle: &str,
+    n: usize,
+    message: String,
+) -> FileError {
+    let mut at = match from {
+        Some(f) => locate_after(src, f, needle).or(Some(f)),
+        None => src.locate(needle, 0),
+    };
+    for _ in 0..n {
+        match at.and_then(|pos| locate_after(src, just_after(pos), needle)) {
+            Some(next) => at = Some(next),
+            None => break,
+        }
+    }
+    FileError {
+        file: src.name().to_string(),
+        line: at.map_or(0, |p| p.0),
+        column: at.map_or(0, |p| p.1),
+        message,
     }
 }
 
@@ -137,46 +234,58 @@ impl KappaRules {
     /// refused) with level names from `levels`.
     ///
     /// # Errors
-    /// A [`FileError`] naming the file and line: RON syntax or schema errors, an unknown or
-    /// hidden feature, an unknown value or action, an empty value or action list, an unknown
-    /// level name, an empty `allow` or `default` list.
+    /// Every problem found, in file order, each naming the file and line: a RON syntax or
+    /// schema error (alone: parsing stops there), an unknown or hidden feature, an unknown value
+    /// or action, an empty value or action list, an unknown level name, an empty `allow` or
+    /// `default` list.
     pub fn load(
         src: &SourceFile,
         dm: &DomainModel,
         levels: &Levels,
-    ) -> Result<KappaRules, FileError> {
-        let file: KappaFile = src.parse()?;
+    ) -> Result<KappaRules, Vec<FileError>> {
+        let file: KappaFile = src.parse().map_err(|e| vec![e])?;
+        let mut errors = Vec::new();
         let default = level_set(
             src,
-            src.locate("default", 0),
+            || src.locate("default", 0),
             "default",
             levels,
             &file.default,
-        )?;
+        )
+        .map_err(|e| errors.extend(e))
+        .ok();
         let mut rules = Vec::with_capacity(file.rules.len());
         for (k, rule) in file.rules.into_iter().enumerate() {
-            let from = anchor(src, "when", k);
+            // Located only on a problem: searching for the k-th `when` is a scan of the file.
+            let from = || anchor(src, "when", k);
             let context = format!("rule {}", k + 1);
             let pattern = Pattern {
                 when: rule.when,
                 actions: rule.actions,
             };
             let compiled = pattern
-                .compile_for_agent(dm)
-                .map_err(|e| pattern_error(src, from, &context, &e))?;
-            let from_allow = from.and_then(|pos| locate_after(src, pos, "allow"));
+                .compile_for_agent_all(dm)
+                .map_err(|e| errors.extend(pattern_errors(src, from(), &context, &e)))
+                .ok();
             let set = level_set(
                 src,
-                from_allow,
+                || from().and_then(|pos| locate_after(src, pos, "allow")),
                 &format!("{context}: allow"),
                 levels,
                 &rule.allow,
-            )?;
-            rules.push((compiled, set));
+            )
+            .map_err(|e| errors.extend(e))
+            .ok();
+            if let (Some(compiled), Some(set)) = (compiled, set) {
+                rules.push((compiled, set));
+            }
         }
-        Ok(KappaRules {
-            rules: FirstMatch::new(rules, default),
-        })
+        match default {
+            Some(default) if errors.is_empty() => Ok(KappaRules {
+                rules: FirstMatch::new(rules, default),
+            }),
+            _ => Err(in_file_order(errors)),
+        }
     }
 
     /// κ₀ for every row of `dm` (the model the rules were compiled for, or a retargeted copy).
@@ -202,30 +311,48 @@ impl KappaRules {
     }
 }
 
-/// Resolves a list of level names into a non-empty set; errors are located at the bad name
-/// (searched from `from`) or, for an empty list, at `from`.
+/// Resolves a list of level names into a non-empty set; errors are located at each bad name
+/// (searched in order from `from`, which is computed only if there is a problem) or, for an
+/// empty list, at the first `[` after `from`.
 ///
 /// # Errors
-/// An unknown level name, or an empty list ("`context` lists no level").
+/// Every unknown level name, or an empty list ("`context` lists no level").
 pub fn level_set(
     src: &SourceFile,
-    from: Option<(usize, usize)>,
+    from: impl FnOnce() -> Option<(usize, usize)>,
     context: &str,
     levels: &Levels,
     names: &[String],
-) -> Result<LevelSet, FileError> {
-    let set = levels
-        .set_of(names)
-        .map_err(|e| error_after(src, from, &quoted(&e.name), format!("{context}: {e}")))?;
-    if set.is_empty() {
-        return Err(error_after(
+) -> Result<LevelSet, Vec<FileError>> {
+    let mut set = LevelSet::EMPTY;
+    let mut unknown: Vec<&str> = Vec::new();
+    for name in names {
+        match levels.level(name) {
+            Some(l) => {
+                set.insert(l);
+            }
+            None => unknown.push(name),
+        }
+    }
+    if unknown.is_empty() && !set.is_empty() {
+        return Ok(set);
+    }
+    let from = from();
+    if names.is_empty() {
+        return Err(vec![error_after(
             src,
             from,
             "[",
             format!("{context} lists no level; an allowed set may never be empty"),
-        ));
+        )]);
     }
-    Ok(set)
+    Err(names_in_order(src, from, unknown, |name| {
+        let e = UnknownLevel {
+            name: name.to_string(),
+            known: levels.names().join(", "),
+        };
+        format!("{context}: {e}")
+    }))
 }
 
 #[cfg(test)]

@@ -8,6 +8,8 @@
 
 pub use crate::files::level_set;
 
+use std::collections::BTreeMap;
+
 use cas_domain::{
     ActionId, CompiledPattern, DomainModel, FileError, PatternError, SourceFile, StateId,
 };
@@ -97,24 +99,86 @@ pub fn error_after(
     }
 }
 
-/// A [`PatternError`] in the rule anchored at `from`, located at the offending name and
-/// prefixed with `context` (e.g. `"rule 2"`).
-pub fn pattern_error(
+/// Just after `pos`: where to resume a search so the token found at `pos` is not found again.
+pub fn just_after(pos: (usize, usize)) -> (usize, usize) {
+    (pos.0, pos.1 + 1)
+}
+
+/// The position of `error`, if it has one (to resume a search after it).
+fn position(error: &FileError) -> Option<(usize, usize)> {
+    (error.line > 0).then_some((error.line, error.column))
+}
+
+/// Every problem of the pattern of the rule anchored at `from` (see [`anchor`]), each located
+/// at the offending name and prefixed with `context` (e.g. `"rule 2"`).
+///
+/// An unknown value is searched after its feature's key and an unknown action after the rule's
+/// `actions`, each after the previous one of its kind, so two bad values of one feature (or
+/// two bad actions) get their own positions.
+pub fn pattern_errors(
     src: &SourceFile,
     from: Option<(usize, usize)>,
     context: &str,
-    err: &PatternError,
-) -> FileError {
-    let needle = match err {
-        PatternError::UnknownFeature { feature, .. }
-        | PatternError::HiddenFeature { feature }
-        | PatternError::NoValues { feature } => quoted(feature),
-        PatternError::UnknownValue { value, .. } => quoted(value),
-        PatternError::UnknownAction { action, .. } => quoted(action),
-        PatternError::NoActions => "Only".to_string(),
-        _ => "when".to_string(),
-    };
-    error_after(src, from, &needle, format!("{context}: {err}"))
+    errors: &[PatternError],
+) -> Vec<FileError> {
+    let mut last_value: BTreeMap<&str, (usize, usize)> = BTreeMap::new();
+    let mut last_action: Option<(usize, usize)> = None;
+    let mut out = Vec::with_capacity(errors.len());
+    for err in errors {
+        let message = format!("{context}: {err}");
+        let located = match err {
+            PatternError::UnknownFeature { feature, .. }
+            | PatternError::HiddenFeature { feature }
+            | PatternError::NoValues { feature } => {
+                error_after(src, from, &quoted(feature), message)
+            }
+            PatternError::UnknownValue { feature, value, .. } => {
+                let start = match last_value.get(feature.as_str()) {
+                    Some(&pos) => Some(just_after(pos)),
+                    None => from.map(|f| locate_after(src, f, &quoted(feature)).unwrap_or(f)),
+                };
+                let e = error_after(src, start, &quoted(value), message);
+                if let Some(pos) = position(&e) {
+                    last_value.insert(feature, pos);
+                }
+                e
+            }
+            PatternError::UnknownAction { action, .. } => {
+                let start = match last_action {
+                    Some(pos) => Some(just_after(pos)),
+                    None => from.map(|f| locate_after(src, f, "actions").unwrap_or(f)),
+                };
+                let e = error_after(src, start, &quoted(action), message);
+                last_action = position(&e).or(last_action);
+                e
+            }
+            PatternError::NoActions => error_after(src, from, "Only", message),
+            _ => error_after(src, from, "when", message),
+        };
+        out.push(located);
+    }
+    out
+}
+
+/// Errors for each of `names` (in the order they are written), located at successive
+/// occurrences of the quoted name searched from `from`, each with the message `message(name)`.
+pub fn names_in_order<'n>(
+    src: &SourceFile,
+    from: Option<(usize, usize)>,
+    names: impl IntoIterator<Item = &'n str>,
+    mut message: impl FnMut(&str) -> String,
+) -> Vec<FileError> {
+    let mut cursor = from;
+    names
+        .into_iter()
+        .map(|name| {
+            let e = error_after(src, cursor, &quoted(name), message(name));
+            if let Some(pos) = position(&e) {
+                cursor = Some(just_after(pos));
+            }
+            e
+        })
+        .collect()
 }
 
 /// `name` in double quotes, as it appears in RON.

@@ -1,8 +1,8 @@
 //! `cas.ron`: the cost aggregation g, the Eq. 1 variant, and the start level.
 
-use cas_autonomy::rules::quoted;
-use cas_autonomy::{Level, Levels};
-use cas_domain::{FileError, SourceFile};
+use cas_autonomy::rules::{error_after, quoted};
+use cas_autonomy::{Level, Levels, UnknownLevel};
+use cas_domain::{FileError, SourceFile, in_file_order};
 use serde::Deserialize;
 
 /// C̄ = w_C·C + w_μ·μ + w_ρ·ρ: the weights of the weighted-sum aggregation g.
@@ -56,10 +56,12 @@ impl CasConfig {
     /// Parses and validates `cas.ron` with level names from `levels`.
     ///
     /// # Errors
-    /// A [`FileError`] naming the file and line: RON syntax or schema errors, a negative or
-    /// non-finite weight, an unknown start level.
-    pub fn load(src: &SourceFile, levels: &Levels) -> Result<CasConfig, FileError> {
-        let file: CasFile = src.parse()?;
+    /// Every problem found, in file order, each naming the file and line: a RON syntax or
+    /// schema error (alone: parsing stops there), a negative or non-finite weight, an unknown
+    /// start level.
+    pub fn load(src: &SourceFile, levels: &Levels) -> Result<CasConfig, Vec<FileError>> {
+        let file: CasFile = src.parse().map_err(|e| vec![e])?;
+        let mut errors = Vec::new();
         let w = &file.weights;
         for (name, value) in [
             ("domain", w.domain),
@@ -67,31 +69,36 @@ impl CasConfig {
             ("human", w.human),
         ] {
             if !(value.is_finite() && value >= 0.0) {
-                let at = src
-                    .locate("weights", 0)
-                    .and_then(|pos| cas_autonomy::rules::locate_after(src, pos, name));
-                return Err(FileError {
-                    file: src.name().to_string(),
-                    line: at.map_or(0, |p| p.0),
-                    column: at.map_or(0, |p| p.1),
-                    message: format!(
-                        "weight `{name}` must be finite and non-negative, got {value}"
-                    ),
-                });
+                errors.push(error_after(
+                    src,
+                    src.locate("weights", 0),
+                    name,
+                    format!("weight `{name}` must be finite and non-negative, got {value}"),
+                ));
             }
         }
-        let start_level = levels.set_of(&[&file.start_level]).map_err(|e| {
-            src.error_at(&quoted(&file.start_level), 0, format!("start_level: {e}"))
-        })?;
-        Ok(CasConfig {
-            weights: CostWeights {
-                domain: w.domain,
-                autonomy: w.autonomy,
-                human: w.human,
-            },
-            override_effect: file.override_effect,
-            start_level: start_level.min().expect("one level"),
-        })
+        let start_level = levels.level(&file.start_level);
+        if start_level.is_none() {
+            let e = UnknownLevel {
+                name: file.start_level.clone(),
+                known: levels.names().join(", "),
+            };
+            let at = src.locate("start_level", 0);
+            let message = format!("start_level: {e}");
+            errors.push(error_after(src, at, &quoted(&file.start_level), message));
+        }
+        match start_level {
+            Some(start_level) if errors.is_empty() => Ok(CasConfig {
+                weights: CostWeights {
+                    domain: w.domain,
+                    autonomy: w.autonomy,
+                    human: w.human,
+                },
+                override_effect: file.override_effect,
+                start_level,
+            }),
+            _ => Err(in_file_order(errors)),
+        }
     }
 }
 
@@ -105,8 +112,33 @@ mod tests {
     start_level: "unsupervised",
 )"#;
 
-    fn load(text: &str) -> Result<CasConfig, FileError> {
+    fn load(text: &str) -> Result<CasConfig, Vec<FileError>> {
         CasConfig::load(&SourceFile::new("cas.ron", text), &Levels::paper())
+    }
+
+    /// Every reported problem, one per line.
+    fn lines(errors: &[FileError]) -> String {
+        errors
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn cas_file_reports_every_problem_at_once() {
+        let text = r#"(
+    weights: (human: NaN, domain: -1.0, autonomy: inf),
+    override_effect: StopInPlace,
+    start_level: "autopilot",
+)"#;
+        assert_eq!(
+            lines(&load(text).unwrap_err()),
+            "cas.ron:2:15: weight `human` must be finite and non-negative, got NaN
+cas.ron:2:27: weight `domain` must be finite and non-negative, got -1
+cas.ron:2:41: weight `autonomy` must be finite and non-negative, got inf
+cas.ron:4:18: start_level: unknown level `autopilot` (known: none, verified, supervised, unsupervised)"
+        );
     }
 
     #[test]
@@ -130,7 +162,7 @@ mod tests {
 
     #[test]
     fn cas_file_errors_name_file_and_line() {
-        let err = |text: &str| load(text).unwrap_err().to_string();
+        let err = |text: &str| lines(&load(text).unwrap_err());
         assert_eq!(
             err(&CAS.replace("\"unsupervised\"", "\"autopilot\"")),
             "cas.ron:4:18: start_level: unknown level `autopilot` \

@@ -91,7 +91,7 @@ impl Pattern {
     /// # Errors
     /// The first unknown feature, value or action, or an empty value or action list.
     pub fn compile(&self, model: &DomainModel) -> Result<CompiledPattern, PatternError> {
-        self.compile_with(model, true)
+        self.compile_with(model, true).map_err(first)
     }
 
     /// Resolves names against `model` for use by the *agent*: hidden features are rejected.
@@ -99,6 +99,26 @@ impl Pattern {
     /// # Errors
     /// As [`Pattern::compile`], plus [`PatternError::HiddenFeature`].
     pub fn compile_for_agent(&self, model: &DomainModel) -> Result<CompiledPattern, PatternError> {
+        self.compile_with(model, false).map_err(first)
+    }
+
+    /// As [`Pattern::compile`], reporting every problem instead of the first.
+    ///
+    /// # Errors
+    /// Every unknown feature, value and action, and every empty value or action list (at least
+    /// one), features in name order, then actions in the order listed.
+    pub fn compile_all(&self, model: &DomainModel) -> Result<CompiledPattern, Vec<PatternError>> {
+        self.compile_with(model, true)
+    }
+
+    /// As [`Pattern::compile_for_agent`], reporting every problem instead of the first.
+    ///
+    /// # Errors
+    /// As [`Pattern::compile_all`], plus every hidden feature.
+    pub fn compile_for_agent_all(
+        &self,
+        model: &DomainModel,
+    ) -> Result<CompiledPattern, Vec<PatternError>> {
         self.compile_with(model, false)
     }
 
@@ -106,61 +126,79 @@ impl Pattern {
         &self,
         model: &DomainModel,
         may_see_hidden: bool,
-    ) -> Result<CompiledPattern, PatternError> {
+    ) -> Result<CompiledPattern, Vec<PatternError>> {
         let schema = model.schema();
+        let mut errors = Vec::new();
         let mut conditions = Vec::with_capacity(self.when.len());
         for (feature, values) in &self.when {
-            let f = schema
-                .index(feature)
-                .ok_or_else(|| PatternError::UnknownFeature {
+            let Some(f) = schema.index(feature) else {
+                errors.push(PatternError::UnknownFeature {
                     feature: feature.clone(),
                     known: schema.names().join(", "),
-                })?;
+                });
+                continue;
+            };
             if !may_see_hidden && schema.is_hidden(f) {
-                return Err(PatternError::HiddenFeature {
+                errors.push(PatternError::HiddenFeature {
                     feature: feature.clone(),
                 });
+                continue;
             }
             if values.is_empty() {
-                return Err(PatternError::NoValues {
+                errors.push(PatternError::NoValues {
                     feature: feature.clone(),
                 });
+                continue;
             }
             let mut mask = vec![false; schema.values(f).len()];
             for value in values {
-                let code = schema
-                    .code(f, value)
-                    .ok_or_else(|| PatternError::UnknownValue {
+                match schema.code(f, value) {
+                    Some(code) => mask[code as usize] = true,
+                    None => errors.push(PatternError::UnknownValue {
                         feature: feature.clone(),
                         value: value.clone(),
                         known: schema.values(f).join(", "),
-                    })?;
-                mask[code as usize] = true;
+                    }),
+                }
             }
             conditions.push((f, mask));
         }
         let actions = match &self.actions {
             ActionFilter::Any => None,
-            ActionFilter::Only(names) if names.is_empty() => return Err(PatternError::NoActions),
+            ActionFilter::Only(names) if names.is_empty() => {
+                errors.push(PatternError::NoActions);
+                None
+            }
             ActionFilter::Only(names) => {
                 let mut mask = vec![false; model.n_actions()];
                 for name in names {
-                    let a = model
-                        .action_id(name)
-                        .ok_or_else(|| PatternError::UnknownAction {
+                    match model.action_id(name) {
+                        Some(a) => mask[a.index()] = true,
+                        None => errors.push(PatternError::UnknownAction {
                             action: name.clone(),
                             known: model.action_names().join(", "),
-                        })?;
-                    mask[a.index()] = true;
+                        }),
+                    }
                 }
                 Some(mask)
             }
         };
+        if !errors.is_empty() {
+            return Err(errors);
+        }
         Ok(CompiledPattern {
             conditions,
             actions,
         })
     }
+}
+
+/// The first of a non-empty list of problems (what the single-error constructors report).
+fn first(errors: Vec<PatternError>) -> PatternError {
+    errors
+        .into_iter()
+        .next()
+        .expect("compile_with returns Err only after pushing a problem")
 }
 
 impl CompiledPattern {

@@ -31,6 +31,31 @@ fn location(line: usize, column: usize) -> String {
     }
 }
 
+/// Reports at most this many problems of one file, then one line saying how many more.
+pub const MAX_REPORTED: usize = 100;
+
+/// `errors` in file order (by line and column, stably, so problems at one position keep the
+/// order they were found in; problems without a position last), capped at [`MAX_REPORTED`]
+/// plus one unlocated line `… and N more problems`.
+///
+/// Loaders that report every problem at once return this, so a person reads them top to
+/// bottom and a file with thousands of broken rules still gives a short message.
+pub fn in_file_order(mut errors: Vec<FileError>) -> Vec<FileError> {
+    errors.sort_by_key(|e| (e.line == 0, e.line, e.column));
+    if errors.len() > MAX_REPORTED {
+        let more = errors.len() - MAX_REPORTED;
+        let file = errors[0].file.clone();
+        errors.truncate(MAX_REPORTED);
+        errors.push(FileError {
+            file,
+            line: 0,
+            column: 0,
+            message: format!("… and {more} more problems"),
+        });
+    }
+    errors
+}
+
 impl SourceFile {
     /// Wraps `text` read from `name`.
     pub fn new(name: impl Into<String>, text: impl Into<String>) -> SourceFile {
@@ -152,6 +177,32 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .starts_with("spec.ron:1:")
+        );
+    }
+
+    #[test]
+    fn problems_are_reported_in_file_order_and_capped() {
+        let f = SourceFile::new("k.ron", "a\nb\nc");
+        let e = |line: usize, column: usize, m: &str| FileError {
+            line,
+            column,
+            ..f.error(m)
+        };
+        let sorted = in_file_order(vec![
+            e(0, 0, "whole"),
+            e(3, 1, "c"),
+            e(1, 2, "a2"),
+            e(1, 2, "a2 again"),
+            e(1, 1, "a1"),
+        ]);
+        let messages: Vec<&str> = sorted.iter().map(|e| e.message.as_str()).collect();
+        assert_eq!(messages, ["a1", "a2", "a2 again", "c", "whole"]);
+        let many = in_file_order((1..=MAX_REPORTED + 5).map(|l| e(l, 1, "x")).collect());
+        assert_eq!(many.len(), MAX_REPORTED + 1);
+        assert_eq!(many[MAX_REPORTED - 1].line, MAX_REPORTED);
+        assert_eq!(
+            many[MAX_REPORTED].to_string(),
+            "k.ron:?: … and 5 more problems"
         );
     }
 

@@ -243,17 +243,16 @@ impl DomainBundle {
             unreachable!("checked above")
         };
         let mut problems: Vec<Problem> = Vec::new();
-        let file = |e: FileError| Problem::File(e);
 
         let domain = load_domain(domain_src)
             .map_err(|es| problems.extend(es))
             .ok();
         let levels = LevelsConfig::load(levels_src)
-            .map_err(|e| problems.push(file(e)))
+            .map_err(|es| problems.extend(located(es)))
             .ok();
         let cas = levels.as_ref().and_then(|lv| {
             CasConfig::load(cas_src, &lv.levels)
-                .map_err(|e| problems.push(file(e)))
+                .map_err(|es| problems.extend(located(es)))
                 .ok()
         });
         let (Some(domain), Some(levels)) = (domain, levels) else {
@@ -262,13 +261,13 @@ impl DomainBundle {
         let dm = domain.base_model();
         let lv = &levels.levels;
         let kappa = KappaRules::load(kappa_src, dm, lv)
-            .map_err(|e| problems.push(file(e)))
+            .map_err(|es| problems.extend(located(es)))
             .ok();
         let feedback = load_feedback(feedback_src, &domain, lv)
-            .map_err(|e| problems.push(file(e)))
+            .map_err(|es| problems.extend(located(es)))
             .ok();
         let truth = HumanTruth::load(human_src, dm, lv)
-            .map_err(|e| problems.push(file(e)))
+            .map_err(|es| problems.extend(located(es)))
             .ok();
         match (kappa, feedback, cas, truth) {
             (Some(kappa), Some(feedback), Some(cas), Some(truth)) if problems.is_empty() => {
@@ -318,6 +317,11 @@ impl DomainBundle {
     }
 }
 
+/// A loader's located problems as bundle problems.
+fn located(errors: Vec<FileError>) -> impl Iterator<Item = Problem> {
+    errors.into_iter().map(Problem::File)
+}
+
 fn load_domain(src: &SourceFile) -> Result<Domain, Vec<Problem>> {
     let probe: KindProbe = src.parse().map_err(|e| vec![Problem::File(e)])?;
     match (probe.map.0, probe.locations.0) {
@@ -355,7 +359,7 @@ fn load_feedback(
     src: &SourceFile,
     domain: &Domain,
     levels: &Levels,
-) -> Result<FeedbackConfig, FileError> {
+) -> Result<FeedbackConfig, Vec<FileError>> {
     match domain {
         Domain::Av(av) => {
             let takeover = |s: StateId, a| av.takeover(s, a);

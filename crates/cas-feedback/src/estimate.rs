@@ -103,34 +103,67 @@ fn labels(
 /// Resolves visible feature names to schema indices.
 ///
 /// # Errors
-/// An unknown, hidden or repeated feature.
+/// An unknown, hidden or repeated feature (the first, in list order).
 pub fn visible_features<S: AsRef<str>>(
     dm: &DomainModel,
     names: &[S],
 ) -> Result<Vec<usize>, FeedbackError> {
+    let (out, problems) = resolve_features(dm, names);
+    match problems.into_iter().next() {
+        Some((_, e)) => Err(e),
+        None => Ok(out),
+    }
+}
+
+/// The schema indices of the valid names among `names`, and every problem with the index in
+/// `names` of the name it is about (an unknown or hidden feature, or a repeat of an earlier
+/// one), in list order.
+pub(crate) fn resolve_features<S: AsRef<str>>(
+    dm: &DomainModel,
+    names: &[S],
+) -> (Vec<usize>, Vec<(usize, FeedbackError)>) {
     let schema = dm.schema();
     let mut out = Vec::with_capacity(names.len());
-    for name in names {
+    let mut problems = Vec::new();
+    for (k, name) in names.iter().enumerate() {
         let name = name.as_ref();
-        let f = schema
-            .index(name)
-            .ok_or_else(|| FeedbackError::UnknownFeature {
+        let problem = match schema.index(name) {
+            None => FeedbackError::UnknownFeature {
                 feature: name.to_string(),
                 known: schema.names().join(", "),
-            })?;
-        if schema.is_hidden(f) {
-            return Err(FeedbackError::HiddenFeature {
+            },
+            Some(f) if schema.is_hidden(f) => FeedbackError::HiddenFeature {
                 feature: name.to_string(),
-            });
-        }
-        if out.contains(&f) {
-            return Err(FeedbackError::DuplicateFeature {
+            },
+            Some(f) if out.contains(&f) => FeedbackError::DuplicateFeature {
                 feature: name.to_string(),
-            });
-        }
-        out.push(f);
+            },
+            Some(f) => {
+                out.push(f);
+                continue;
+            }
+        };
+        problems.push((k, problem));
     }
-    Ok(out)
+    (out, problems)
+}
+
+/// What is wrong with a Beta prior, if anything.
+pub(crate) fn prior_problem(prior: f64) -> Option<FeedbackError> {
+    (!(prior.is_finite() && prior > 0.0)).then(|| {
+        FeedbackError::Estimator(format!(
+            "prior must be finite and positive (it keeps λ̂ strictly inside (0, 1)), got {prior}"
+        ))
+    })
+}
+
+/// What is wrong with an L2 penalty, if anything.
+pub(crate) fn l2_problem(l2: f64) -> Option<FeedbackError> {
+    (!(l2.is_finite() && l2 > 0.0)).then(|| {
+        FeedbackError::Estimator(format!(
+            "l2 must be finite and positive (it keeps the fit unique and λ̂ inside (0, 1)), got {l2}"
+        ))
+    })
 }
 
 fn clamp(p: f64) -> f64 {
@@ -168,10 +201,8 @@ impl CountsEstimator {
         copy_verified_to_supervised: bool,
     ) -> Result<CountsEstimator, FeedbackError> {
         let key = visible_features(dm, key)?;
-        if !(prior.is_finite() && prior > 0.0) {
-            return Err(FeedbackError::Estimator(format!(
-                "prior must be finite and positive (it keeps λ̂ strictly inside (0, 1)), got {prior}"
-            )));
+        if let Some(e) = prior_problem(prior) {
+            return Err(e);
         }
         Ok(CountsEstimator {
             levels: levels.clone(),
@@ -278,10 +309,8 @@ impl LogisticEstimator {
         copy_verified_to_supervised: bool,
     ) -> Result<LogisticEstimator, FeedbackError> {
         let features = visible_features(dm, features)?;
-        if !(l2.is_finite() && l2 > 0.0) {
-            return Err(FeedbackError::Estimator(format!(
-                "l2 must be finite and positive (it keeps the fit unique and λ̂ inside (0, 1)), got {l2}"
-            )));
+        if let Some(e) = l2_problem(l2) {
+            return Err(e);
         }
         let mut cards = vec![levels.len()];
         cards.extend(features.iter().map(|&f| dm.schema().values(f).len()));

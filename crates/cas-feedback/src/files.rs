@@ -2,12 +2,13 @@
 
 use std::fmt;
 
-use cas_autonomy::Levels;
-use cas_autonomy::rules::quoted;
-use cas_domain::{ActionId, DomainModel, FileError, SourceFile, StateId};
+use cas_autonomy::rules::{error_after, just_after, locate_after, quoted};
+use cas_autonomy::{Levels, UnknownLevel};
+use cas_domain::{ActionId, DomainModel, FileError, SourceFile, StateId, in_file_order};
 use serde::Deserialize;
 use serde::de::{Deserializer, MapAccess, Visitor};
 
+use crate::estimate::{l2_problem, prior_problem, resolve_features};
 use crate::{
     CountsEstimator, FeedbackError, FeedbackEstimator, HumanCost, HumanTransition,
     LogisticEstimator,
@@ -146,14 +147,15 @@ impl FeedbackConfig {
     /// and `levels` (ρ must give every level).
     ///
     /// # Errors
-    /// A [`FileError`] naming the file and line: RON syntax or schema errors, an unknown level
-    /// in `human_cost`, a level given twice or missing, a negative or non-finite cost, an
-    /// unknown, hidden or repeated estimator feature, a non-positive prior or l2.
+    /// Every problem found, in file order, each naming the file and line: a RON syntax or
+    /// schema error (alone: parsing stops there), an unknown level in `human_cost`, a level
+    /// given twice or missing, a negative or non-finite cost, an unknown, hidden or repeated
+    /// estimator feature, a non-positive prior or l2.
     pub fn load(
         src: &SourceFile,
         dm: &DomainModel,
         levels: &Levels,
-    ) -> Result<FeedbackConfig, FileError> {
+    ) -> Result<FeedbackConfig, Vec<FileError>> {
         FeedbackConfig::load_with_takeover(src, dm, levels, None)
     }
 
@@ -168,50 +170,10 @@ impl FeedbackConfig {
         dm: &DomainModel,
         levels: &Levels,
         takeover: Option<DomainTakeover<'_>>,
-    ) -> Result<FeedbackConfig, FileError> {
-        let file: FeedbackFile = src.parse()?;
-        let mut costs: Vec<Option<f64>> = vec![None; levels.len()];
-        for (name, value) in &file.human_cost.0 {
-            let l = levels
-                .set_of(&[name])
-                .map_err(|e| src.error_at(&quoted(name), 0, format!("human_cost: {e}")))?;
-            let l = l.min().expect("one level");
-            if costs[l.index()].replace(*value).is_some() {
-                return Err(src.error_at(
-                    &quoted(name),
-                    1,
-                    format!("human_cost: level `{name}` is given twice"),
-                ));
-            }
-            if !(value.is_finite() && *value >= 0.0) {
-                return Err(src.error_at(
-                    &quoted(name),
-                    0,
-                    FeedbackError::HumanCost {
-                        level: name.clone(),
-                        value: *value,
-                    }
-                    .to_string(),
-                ));
-            }
-        }
-        let mut rho = Vec::with_capacity(levels.len());
-        for (l, c) in levels.iter().zip(&costs) {
-            match c {
-                Some(c) => rho.push(*c),
-                None => {
-                    return Err(src.error_at(
-                        "human_cost",
-                        0,
-                        format!(
-                            "human_cost gives no cost for level `{}` (every level needs one)",
-                            levels.name(l)
-                        ),
-                    ));
-                }
-            }
-        }
-        let human_cost = HumanCost::new(levels, rho).map_err(|e| src.error(e.to_string()))?;
+    ) -> Result<FeedbackConfig, Vec<FileError>> {
+        let file: FeedbackFile = src.parse().map_err(|e| vec![e])?;
+        let mut errors = Vec::new();
+        let human_cost = human_cost(src, levels, &file.human_cost, &mut errors);
         let estimator = match file.estimator {
             EstimatorFile::Counts { key, prior } => EstimatorSpec::Counts { key, prior },
             EstimatorFile::Logistic {
@@ -224,43 +186,49 @@ impl FeedbackConfig {
                 l2,
             },
         };
-        if let Err(e) = estimator.build(dm, levels, file.copy_verified_to_supervised) {
-            let needle = match &e {
-                FeedbackError::UnknownFeature { feature, .. }
-                | FeedbackError::HiddenFeature { feature } => quoted(feature),
-                FeedbackError::DuplicateFeature { feature } => {
-                    return Err(src.error_at(&quoted(feature), 1, format!("estimator: {e}")));
-                }
-                _ => match estimator {
-                    EstimatorSpec::Counts { .. } => "prior".to_string(),
-                    EstimatorSpec::Logistic { .. } => "l2".to_string(),
-                },
-            };
-            return Err(src.error_at(&needle, 0, format!("estimator: {e}")));
-        }
+        let estimator_ok = check_estimator(
+            src,
+            dm,
+            levels,
+            &estimator,
+            file.copy_verified_to_supervised,
+        );
+        let estimator_ok = estimator_ok.map_err(|e| errors.extend(e)).is_ok();
         let human_transition = match file.human_transition {
-            TransitionFile::MostLikely => HumanTransition::MostLikely,
-            TransitionFile::SameAsDomain => HumanTransition::SameAsDomain,
+            TransitionFile::MostLikely => Some(HumanTransition::MostLikely),
+            TransitionFile::SameAsDomain => Some(HumanTransition::SameAsDomain),
             TransitionFile::DomainTakeover => match takeover {
-                Some(f) => HumanTransition::explicit(dm, f).map_err(|e| {
-                    src.error_at("DomainTakeover", 0, format!("human_transition: {e}"))
-                })?,
+                Some(f) => HumanTransition::explicit(dm, f)
+                    .map_err(|e| {
+                        errors.push(src.error_at(
+                            "DomainTakeover",
+                            0,
+                            format!("human_transition: {e}"),
+                        ));
+                    })
+                    .ok(),
                 None => {
-                    return Err(src.error_at(
+                    errors.push(src.error_at(
                         "DomainTakeover",
                         0,
                         "human_transition: this domain defines no takeover of its own; \
                          use `MostLikely` or `SameAsDomain`",
                     ));
+                    None
                 }
             },
         };
-        Ok(FeedbackConfig {
-            human_cost,
-            estimator,
-            human_transition,
-            copy_verified_to_supervised: file.copy_verified_to_supervised,
-        })
+        match (human_cost, human_transition) {
+            (Some(human_cost), Some(human_transition)) if estimator_ok && errors.is_empty() => {
+                Ok(FeedbackConfig {
+                    human_cost,
+                    estimator,
+                    human_transition,
+                    copy_verified_to_supervised: file.copy_verified_to_supervised,
+                })
+            }
+            _ => Err(in_file_order(errors)),
+        }
     }
 
     /// A fresh estimator as configured.
@@ -275,6 +243,126 @@ impl FeedbackConfig {
         self.estimator
             .build(dm, levels, self.copy_verified_to_supervised)
     }
+}
+
+/// ρ from the `human_cost` map, or `None` after pushing every problem onto `errors`: each
+/// entry's problems at that entry's level name, missing levels at `human_cost`.
+fn human_cost(
+    src: &SourceFile,
+    levels: &Levels,
+    entries: &CostMap,
+    errors: &mut Vec<FileError>,
+) -> Option<HumanCost> {
+    let before = errors.len();
+    let mut cursor = src.locate("human_cost", 0);
+    let mut costs: Vec<Option<f64>> = vec![None; levels.len()];
+    for (name, value) in &entries.0 {
+        // Each entry's name is the next occurrence of it after the previous entry's.
+        let at = cursor.and_then(|pos| locate_after(src, pos, &quoted(name)));
+        cursor = at.map(just_after).or(cursor);
+        let error = |message: String| FileError {
+            file: src.name().to_string(),
+            line: at.map_or(0, |p| p.0),
+            column: at.map_or(0, |p| p.1),
+            message,
+        };
+        match levels.level(name) {
+            None => {
+                let e = UnknownLevel {
+                    name: name.clone(),
+                    known: levels.names().join(", "),
+                };
+                errors.push(error(format!("human_cost: {e}")));
+            }
+            Some(l) => {
+                if costs[l.index()].replace(*value).is_some() {
+                    errors.push(error(format!("human_cost: level `{name}` is given twice")));
+                }
+            }
+        }
+        if !(value.is_finite() && *value >= 0.0) {
+            let e = FeedbackError::HumanCost {
+                level: name.clone(),
+                value: *value,
+            };
+            errors.push(error(e.to_string()));
+        }
+    }
+    let missing: Vec<String> = levels
+        .iter()
+        .filter(|l| costs[l.index()].is_none())
+        .map(|l| format!("`{}`", levels.name(l)))
+        .collect();
+    if !missing.is_empty() {
+        let (noun, names) = match missing.len() {
+            1 => ("level", missing.join("")),
+            _ => ("levels", missing.join(", ")),
+        };
+        errors.push(src.error_at(
+            "human_cost",
+            0,
+            format!("human_cost gives no cost for {noun} {names} (every level needs one)"),
+        ));
+    }
+    if errors.len() > before {
+        return None;
+    }
+    let rho: Vec<f64> = costs.iter().flatten().copied().collect();
+    // Every level has a finite, non-negative cost here; should `HumanCost::new` still refuse
+    // them, that is reported too.
+    HumanCost::new(levels, rho)
+        .map_err(|e| errors.push(src.error_at("human_cost", 0, e.to_string())))
+        .ok()
+}
+
+/// Every problem of the estimator: unknown, hidden or repeated features at their names (in the
+/// order listed, after `estimator`), a bad prior or l2 at its field.
+fn check_estimator(
+    src: &SourceFile,
+    dm: &DomainModel,
+    levels: &Levels,
+    spec: &EstimatorSpec,
+    copy_verified_to_supervised: bool,
+) -> Result<(), Vec<FileError>> {
+    let from = src.locate("estimator", 0);
+    let (names, parameter, parameter_problem) = match spec {
+        EstimatorSpec::Counts { key, prior } => (key, "prior", prior_problem(*prior)),
+        EstimatorSpec::Logistic { features, l2, .. } => (features, "l2", l2_problem(*l2)),
+    };
+    let (_, feature_problems) = resolve_features(dm, names);
+    let mut errors = Vec::new();
+    let mut problems = feature_problems.into_iter().peekable();
+    let mut cursor = from;
+    for (k, name) in names.iter().enumerate() {
+        let at = cursor.and_then(|pos| locate_after(src, pos, &quoted(name)));
+        cursor = at.map(just_after).or(cursor);
+        while let Some((_, e)) = problems.next_if(|(i, _)| *i == k) {
+            errors.push(FileError {
+                file: src.name().to_string(),
+                line: at.map_or(0, |p| p.0),
+                column: at.map_or(0, |p| p.1),
+                message: format!("estimator: {e}"),
+            });
+        }
+    }
+    if let Some(e) = parameter_problem {
+        errors.push(error_after(src, from, parameter, format!("estimator: {e}")));
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    // Every problem the constructors check was checked above; anything else they find is
+    // still an error of this file.
+    spec.build(dm, levels, copy_verified_to_supervised)
+        .map(drop)
+        .map_err(|e| {
+            vec![error_after(
+                src,
+                from,
+                "estimator",
+                format!("estimator: {e}"),
+            )]
+        })
 }
 
 #[cfg(test)]

@@ -2,9 +2,11 @@
 
 use std::collections::BTreeMap;
 
-use cas_autonomy::rules::{FirstMatch, anchor, level_set, locate_after, pattern_error};
+use cas_autonomy::rules::{FirstMatch, anchor, level_set, locate_after, pattern_errors};
 use cas_autonomy::{AutonomyProfile, Level, LevelSet, Levels, Mode, RowIndex};
-use cas_domain::{ActionFilter, ActionId, DomainModel, FileError, Pattern, SourceFile, StateId};
+use cas_domain::{
+    ActionFilter, ActionId, DomainModel, FileError, Pattern, SourceFile, StateId, in_file_order,
+};
 use serde::Deserialize;
 
 use crate::{FeedbackError, FeedbackProfile, Signal, SignalDist};
@@ -122,17 +124,18 @@ impl HumanTruth {
     /// for every row of `dm`.
     ///
     /// # Errors
-    /// A [`FileError`] naming the file and line: RON syntax or schema errors, ε outside [0, 1],
-    /// an unknown feature, value or action, an empty value or action list, an unknown level
-    /// name, an empty `allow` list.
+    /// Every problem found, in file order, each naming the file and line: a RON syntax or
+    /// schema error (alone: parsing stops there), ε outside [0, 1], an unknown feature, value
+    /// or action, an empty value or action list, an unknown level name, an empty `allow` list.
     pub fn load(
         src: &SourceFile,
         dm: &DomainModel,
         levels: &Levels,
-    ) -> Result<HumanTruth, FileError> {
-        let file: HumanFile = src.parse()?;
+    ) -> Result<HumanTruth, Vec<FileError>> {
+        let file: HumanFile = src.parse().map_err(|e| vec![e])?;
+        let mut errors = Vec::new();
         if !(0.0..=1.0).contains(&file.epsilon) {
-            return Err(src.error_at(
+            errors.push(src.error_at(
                 "epsilon",
                 0,
                 FeedbackError::Epsilon(file.epsilon).to_string(),
@@ -140,39 +143,59 @@ impl HumanTruth {
         }
         let mut rules = Vec::with_capacity(file.rules.len());
         for (k, rule) in file.rules.into_iter().enumerate() {
-            let from = anchor(src, "when", k);
+            // Located only on a problem: searching for the k-th `when` is a scan of the file.
+            let from = || anchor(src, "when", k);
             let context = format!("rule {}", k + 1);
             let compiled = Pattern {
                 when: rule.when,
                 actions: rule.actions,
             }
-            .compile(dm)
-            .map_err(|e| pattern_error(src, from, &context, &e))?;
-            let at = from.and_then(|pos| locate_after(src, pos, "allow"));
-            let allow = level_set(src, at, &format!("{context}: allow"), levels, &rule.allow)?;
-            rules.push((
-                compiled,
-                Judgement {
-                    approve: rule.approve,
-                    allow,
-                },
-            ));
+            .compile_all(dm)
+            .map_err(|e| errors.extend(pattern_errors(src, from(), &context, &e)))
+            .ok();
+            let allow = level_set(
+                src,
+                || from().and_then(|pos| locate_after(src, pos, "allow")),
+                &format!("{context}: allow"),
+                levels,
+                &rule.allow,
+            )
+            .map_err(|e| errors.extend(e))
+            .ok();
+            if let (Some(compiled), Some(allow)) = (compiled, allow) {
+                let approve = rule.approve;
+                rules.push((compiled, Judgement { approve, allow }));
+            }
         }
-        let at = src
-            .locate("default", 0)
-            .and_then(|pos| locate_after(src, pos, "allow"));
-        let default = Judgement {
-            approve: file.default.approve,
-            allow: level_set(src, at, "default: allow", levels, &file.default.allow)?,
+        let default_allow = level_set(
+            src,
+            || {
+                src.locate("default", 0)
+                    .and_then(|pos| locate_after(src, pos, "allow"))
+            },
+            "default: allow",
+            levels,
+            &file.default.allow,
+        )
+        .map_err(|e| errors.extend(e))
+        .ok();
+        let default = match default_allow {
+            Some(allow) if errors.is_empty() => Judgement {
+                approve: file.default.approve,
+                allow,
+            },
+            _ => return Err(in_file_order(errors)),
         };
         let rules = FirstMatch::new(rules, default);
         let mut which = Vec::with_capacity(dm.n_rows());
+        // Every judgement has a non-empty `allow` within ℒ and ε is in [0, 1] (checked above);
+        // should `from_fn` still refuse, that is reported as an error of this file.
         let mut truth = HumanTruth::from_fn(dm, levels, file.epsilon, |s, a| {
             let (j, k) = rules.decide(dm, s, a);
             which.push(k);
             *j
         })
-        .map_err(|e| src.error(e.to_string()))?;
+        .map_err(|e| vec![src.error(e.to_string())])?;
         truth.rule = which;
         Ok(truth)
     }

@@ -14,17 +14,24 @@ const LEVELS: &str = r#"(
     switch_cost: 0.25,
 )"#;
 
+/// Every reported problem, one per line.
+fn lines(errors: &[FileError]) -> String {
+    errors
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn levels_err(text: &str) -> String {
-    LevelsConfig::load(&SourceFile::new("levels.ron", text))
-        .unwrap_err()
-        .to_string()
+    lines(&LevelsConfig::load(&SourceFile::new("levels.ron", text)).unwrap_err())
 }
 
 fn kappa_err(text: &str) -> String {
     let dm = campus();
-    KappaRules::load(&SourceFile::new("kappa.ron", text), &dm, &Levels::paper())
-        .unwrap_err()
-        .to_string()
+    lines(
+        &KappaRules::load(&SourceFile::new("kappa.ron", text), &dm, &Levels::paper()).unwrap_err(),
+    )
 }
 
 #[test]
@@ -86,6 +93,52 @@ fn levels_file_errors_name_file_and_line() {
         levels_err(&LEVELS.replace("Manual", "Manaul"))
     );
     assert!(levels_err(&LEVELS.replace("switch_cost", "switch")).starts_with("levels.ron:9:5: "));
+}
+
+#[test]
+fn levels_file_reports_every_problem_at_once() {
+    let text = r#"(
+    levels: [
+        (name: "none", mode: Manual),
+        (name: "", mode: Verified),
+        (name: "none", mode: Supervised),
+        (name: "", mode: Unsupervised),
+        (name: "none", mode: Unsupervised),
+    ],
+    adjacency: Edges([("none", "none"), ("x", "none"), ("none", "x"), ("y", "y")]),
+    switch_cost: inf,
+)"#;
+    assert_eq!(
+        levels_err(text),
+        "levels.ron:4:16: a level name is empty
+levels.ron:5:16: level name `none` is declared twice
+levels.ron:6:16: a level name is empty
+levels.ron:7:16: level name `none` is declared twice
+levels.ron:9:16: edge connects level `none` to itself
+levels.ron:9:16: edge connects level `y` to itself
+levels.ron:9:42: adjacency edge names unknown level `x` (known: none)
+levels.ron:9:65: adjacency edge names unknown level `x` (known: none)
+levels.ron:9:72: adjacency edge names unknown level `y` (known: none)
+levels.ron:9:77: adjacency edge names unknown level `y` (known: none)
+levels.ron:10:5: switch_cost must be finite and non-negative, got inf"
+    );
+    let many: Vec<String> = (0..17)
+        .map(|i| format!("(name: \"l{i}\", mode: Manual)"))
+        .collect();
+    let text = format!(
+        "(levels: [{}], adjacency: Ordered, switch_cost: -1.0)",
+        many.join(", ")
+    );
+    let err = levels_err(&text);
+    assert_eq!(err.lines().count(), 2, "{err}");
+    assert!(
+        err.starts_with("levels.ron:1:2: 17 levels are declared, at most 16"),
+        "{err}"
+    );
+    assert!(
+        err.contains("switch_cost must be finite and non-negative, got -1"),
+        "{err}"
+    );
 }
 
 const KAPPA: &str = r#"(
@@ -169,4 +222,31 @@ fn kappa_errors_name_file_and_line() {
         "kappa.ron:5:49: rule 2: `Only([])` lists no action, so the pattern never matches"
     );
     assert!(kappa_err(&KAPPA.replace("allow", "alow")).starts_with("kappa.ron:4:"));
+}
+
+#[test]
+fn kappa_file_reports_every_problem_at_once() {
+    let text = r#"(
+    default: ["unsupervised", "sometimes", "never"],
+    rules: [
+        (when: {"obstacle": ["gate", "door", "wall"], "colour": []}, actions: Only(["push", "open", "pull"]), allow: []),
+        (when: {"visibility": ["low"]}, actions: Only([]), allow: ["none", "maybe", "maybe"]),
+        (when: {"obstacle": ["door"]}, actions: Any, allow: ["none"]),
+    ],
+)"#;
+    assert_eq!(
+        kappa_err(text),
+        "kappa.ron:2:31: default: unknown level `sometimes` (known: none, verified, supervised, unsupervised)
+kappa.ron:2:44: default: unknown level `never` (known: none, verified, supervised, unsupervised)
+kappa.ron:4:30: rule 1: feature `obstacle` has no value `gate` (known: none, door, crosswalk)
+kappa.ron:4:46: rule 1: feature `obstacle` has no value `wall` (known: none, door, crosswalk)
+kappa.ron:4:55: rule 1: unknown feature `colour` (known: obstacle, region, visibility)
+kappa.ron:4:85: rule 1: unknown action `push` (known: go, open, cross, wait)
+kappa.ron:4:101: rule 1: unknown action `pull` (known: go, open, cross, wait)
+kappa.ron:4:118: rule 1: allow lists no level; an allowed set may never be empty
+kappa.ron:5:17: rule 2: feature `visibility` is hidden from the agent (only the human sees it)
+kappa.ron:5:50: rule 2: `Only([])` lists no action, so the pattern never matches
+kappa.ron:5:76: rule 2: allow: unknown level `maybe` (known: none, verified, supervised, unsupervised)
+kappa.ron:5:85: rule 2: allow: unknown level `maybe` (known: none, verified, supervised, unsupervised)"
+    );
 }

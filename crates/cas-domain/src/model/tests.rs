@@ -226,6 +226,47 @@ fn pattern_errors_name_what_is_unknown() {
 }
 
 #[test]
+fn compile_all_reports_every_problem_of_a_pattern() {
+    let dm = corridor()
+        .build(StateId::new(0), [StateId::new(2)])
+        .unwrap();
+    let p: Pattern = ron::from_str(
+        r#"(when: {"colour": ["red"], "color": ["green", "red", "pink"], "kind": []},
+            actions: Only(["go", "fly", "swim"]))"#,
+    )
+    .unwrap();
+    let all: Vec<String> = p
+        .compile_all(&dm)
+        .unwrap_err()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    assert_eq!(
+        all,
+        [
+            "feature `color` has no value `green` (known: none, blue, red)",
+            "feature `color` has no value `pink` (known: none, blue, red)",
+            "unknown feature `colour` (known: kind, color)",
+            "feature `kind` lists no value, so the pattern never matches",
+            "unknown action `fly` (known: go, wait)",
+            "unknown action `swim` (known: go, wait)",
+        ]
+    );
+    // The single-error form reports the first of them.
+    assert_eq!(p.compile(&dm).unwrap_err().to_string(), all[0]);
+    let empty: Pattern = ron::from_str(r#"(when: {}, actions: Only([]))"#).unwrap();
+    assert_eq!(
+        empty.compile_for_agent_all(&dm).unwrap_err(),
+        [PatternError::NoActions]
+    );
+    let fine: Pattern = ron::from_str(r#"(when: {"kind": ["door"]}, actions: Any)"#).unwrap();
+    assert_eq!(
+        fine.compile_all(&dm),
+        fine.compile(&dm).map_err(|e| vec![e])
+    );
+}
+
+#[test]
 fn hidden_features_are_refused_to_the_agent_but_not_to_the_human() {
     let schema = FeatureSchema::new([
         ("kind", vec!["floor", "door"]),

@@ -9,7 +9,7 @@ const FEEDBACK: &str = r#"(
     human_transition: MostLikely,
 )"#;
 
-fn load(text: &str) -> Result<FeedbackConfig, FileError> {
+fn load(text: &str) -> Result<FeedbackConfig, Vec<FileError>> {
     FeedbackConfig::load(
         &SourceFile::new("feedback.ron", text),
         &campus(),
@@ -18,7 +18,16 @@ fn load(text: &str) -> Result<FeedbackConfig, FileError> {
 }
 
 fn err(text: &str) -> String {
-    load(text).unwrap_err().to_string()
+    lines(&load(text).unwrap_err())
+}
+
+/// Every reported problem, one per line.
+fn lines(errors: &[FileError]) -> String {
+    errors
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 #[test]
@@ -109,13 +118,43 @@ fn feedback_file_errors_name_file_and_line() {
 }
 
 #[test]
+fn feedback_file_reports_every_problem_at_once() {
+    let text = r#"(
+    human_cost: {"none": -1.0, "manual": 3.0, "none": 2.0, "verified": NaN},
+    estimator: Counts(key: ["colour", "visibility", "obstacle", "obstacle"], prior: -1.0),
+    human_transition: DomainTakeover,
+)"#;
+    assert_eq!(
+        err(text),
+        "feedback.ron:2:5: human_cost gives no cost for levels `supervised`, `unsupervised` (every level needs one)
+feedback.ron:2:18: human cost of level `none` must be finite and non-negative, got -1
+feedback.ron:2:32: human_cost: unknown level `manual` (known: none, verified, supervised, unsupervised)
+feedback.ron:2:47: human_cost: level `none` is given twice
+feedback.ron:2:60: human cost of level `verified` must be finite and non-negative, got NaN
+feedback.ron:3:29: estimator: unknown feature `colour` (known: obstacle, region, visibility)
+feedback.ron:3:39: estimator: feature `visibility` is hidden from the agent (only the human sees it)
+feedback.ron:3:65: estimator: feature `obstacle` is listed twice
+feedback.ron:3:78: estimator: prior must be finite and positive (it keeps λ̂ strictly inside (0, 1)), got -1
+feedback.ron:4:23: human_transition: this domain defines no takeover of its own; use `MostLikely` or `SameAsDomain`"
+    );
+    let logistic = FEEDBACK.replace(
+        "Counts(key: [\"obstacle\", \"region\"], prior: 1.0)",
+        "Logistic(features: [\"region\", \"region\"], interactions: false, l2: inf)",
+    );
+    assert_eq!(
+        err(&logistic),
+        "feedback.ron:3:46: estimator: feature `region` is listed twice
+feedback.ron:3:78: estimator: l2 must be finite and positive \
+         (it keeps the fit unique and λ̂ inside (0, 1)), got inf"
+    );
+}
+
+#[test]
 fn domain_takeover_needs_a_domain_that_defines_one() {
     let (dm, levels) = (campus(), Levels::paper());
     let text = FEEDBACK.replace("MostLikely", "DomainTakeover");
     let src = SourceFile::new("feedback.ron", text);
-    let err = FeedbackConfig::load(&src, &dm, &levels)
-        .unwrap_err()
-        .to_string();
+    let err = lines(&FeedbackConfig::load(&src, &dm, &levels).unwrap_err());
     assert!(err.starts_with("feedback.ron:4:"), "{err}");
     assert!(
         err.contains("this domain defines no takeover of its own"),
@@ -125,9 +164,8 @@ fn domain_takeover_needs_a_domain_that_defines_one() {
     let cfg = FeedbackConfig::load_with_takeover(&src, &dm, &levels, Some(&stay)).unwrap();
     assert!(matches!(cfg.human_transition, HumanTransition::Explicit(_)));
     let broken = |s: StateId, _a: ActionId| vec![(s, 0.5)];
-    let err = FeedbackConfig::load_with_takeover(&src, &dm, &levels, Some(&broken))
-        .unwrap_err()
-        .to_string();
+    let err =
+        lines(&FeedbackConfig::load_with_takeover(&src, &dm, &levels, Some(&broken)).unwrap_err());
     assert!(
         err.starts_with("feedback.ron:4:") && err.contains("human_transition:"),
         "{err}"

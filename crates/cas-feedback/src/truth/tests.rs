@@ -14,7 +14,7 @@ const HUMAN: &str = r#"(
     default: (approve: true, allow: ["none", "verified", "supervised", "unsupervised"]),
 )"#;
 
-fn load(text: &str) -> Result<HumanTruth, FileError> {
+fn load(text: &str) -> Result<HumanTruth, Vec<FileError>> {
     HumanTruth::load(
         &SourceFile::new("human.ron", text),
         &campus(),
@@ -23,7 +23,16 @@ fn load(text: &str) -> Result<HumanTruth, FileError> {
 }
 
 fn err(text: &str) -> String {
-    load(text).unwrap_err().to_string()
+    lines(&load(text).unwrap_err())
+}
+
+/// Every reported problem, one per line.
+fn lines(errors: &[FileError]) -> String {
+    errors
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 #[test]
@@ -78,6 +87,33 @@ fn a_noiseless_human_is_deterministic() {
         Signal::Disapprove
     );
     assert!(!h.profile(&dm, &Levels::paper()).unwrap().is_interior());
+}
+
+#[test]
+fn human_file_reports_every_problem_at_once() {
+    let text = r#"(
+    epsilon: -0.5,
+    rules: [
+        (when: {"obstacle": ["gate"], "lighting": ["dim"]}, actions: Only(["fly"]),
+         approve: true, allow: ["none", "autopilot"]),
+        (when: {"visibility": []}, actions: Only([]),
+         approve: false, allow: []),
+        (when: {"obstacle": ["door"]}, actions: Any, approve: false, allow: ["none"]),
+    ],
+    default: (approve: true, allow: ["nobody"]),
+)"#;
+    assert_eq!(
+        err(text),
+        "human.ron:2:5: epsilon must be a probability in [0, 1], got -0.5
+human.ron:4:30: rule 1: feature `obstacle` has no value `gate` (known: none, door, crosswalk)
+human.ron:4:39: rule 1: unknown feature `lighting` (known: obstacle, region, visibility)
+human.ron:4:76: rule 1: unknown action `fly` (known: go, open, cross, wait)
+human.ron:5:41: rule 1: allow: unknown level `autopilot` (known: none, verified, supervised, unsupervised)
+human.ron:6:17: rule 2: feature `visibility` lists no value, so the pattern never matches
+human.ron:6:45: rule 2: `Only([])` lists no action, so the pattern never matches
+human.ron:7:33: rule 2: allow lists no level; an allowed set may never be empty
+human.ron:10:38: default: allow: unknown level `nobody` (known: none, verified, supervised, unsupervised)"
+    );
 }
 
 #[test]
