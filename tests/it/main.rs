@@ -3,5 +3,6 @@ mod architecture;
 mod compose;
 mod corpus;
 mod explicit;
+mod mutations;
 mod ron_files;
 mod solver;

@@ -158,7 +158,11 @@ impl Planner {
                 goals: goals.clone(),
             });
         }
-        let model = &self.compiled.as_ref().expect("compiled above").model;
+        let model = &self
+            .compiled
+            .as_ref()
+            .expect("both branches above leave `self.compiled` set")
+            .model;
         let hint = self.warm.as_ref().filter(|w| w.goals == goals);
         let warm = WarmStart {
             values: hint.map(|w| w.values.as_slice()),

@@ -522,7 +522,9 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
         .iter()
         .zip(&crosswalk_spec)
         .map(|(&(r, c), spec)| {
-            let spec = &raw.crosswalks[spec.expect("checked above")];
+            let spec = &raw.crosswalks[spec.expect(
+                "a crosswalk without an entry is reported above, and problems return early",
+            )];
             Crosswalk {
                 cell: (r, c),
                 name: spec.name.clone(),

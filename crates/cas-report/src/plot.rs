@@ -168,9 +168,16 @@ fn runs(points: &[(f64, Option<(f64, f64)>)]) -> Vec<Vec<(f64, f64, f64)>> {
     let mut out = vec![Vec::new()];
     for &(x, v) in points {
         match v {
-            Some((m, s)) => out.last_mut().expect("non-empty").push((x, m, s)),
+            Some((m, s)) => out
+                .last_mut()
+                .expect("`out` starts with one run and only grows")
+                .push((x, m, s)),
             None => {
-                if !out.last().expect("non-empty").is_empty() {
+                if !out
+                    .last()
+                    .expect("`out` starts with one run and only grows")
+                    .is_empty()
+                {
                     out.push(Vec::new());
                 }
             }
@@ -428,7 +435,11 @@ pub fn cell_levels(
                 .map(|cell| {
                     let best = cell.iter().copied().max().unwrap_or(0);
                     // `position` finds the first (lowest) level with the top count.
-                    (best > 0).then(|| cell.iter().position(|&n| n == best).expect("max exists"))
+                    (best > 0).then(|| {
+                        cell.iter()
+                            .position(|&n| n == best)
+                            .expect("`best` is the maximum of `cell`, so it occurs in it")
+                    })
                 })
                 .collect()
         })
