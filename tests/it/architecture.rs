@@ -73,6 +73,16 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
             "cas-agent",
             "cas-report",
         ],
+        // The operator's UI sits at the level of the experiments: it loads domains and
+        // specs through them and drives the agent.
+        "cas-operator" => &[
+            "cas-domain",
+            "cas-autonomy",
+            "cas-feedback",
+            "cas-solver",
+            "cas-agent",
+            "cas-experiment",
+        ],
         "cas-cli" => return None,
         _ => return None,
     })

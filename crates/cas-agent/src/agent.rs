@@ -11,6 +11,7 @@ use rand::{Rng, RngExt};
 use crate::explore::{
     add_potential, authors_move, authors_pick, neighbourhood, sample_index, softmax_neg,
 };
+use crate::observe::{EpisodeStart, ObservedHuman, StepStart, Unobserved};
 use crate::plan::{Compilation, Plan, Planner, replan};
 use crate::{
     AgentConfig, AgentError, AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope, World,
@@ -222,6 +223,24 @@ impl Agent {
         human: &mut dyn Human,
         rng: &mut dyn Rng,
     ) -> Result<EpisodeLog, AgentError> {
+        self.run_episode_observed(world, &mut Unobserved(human), rng)
+    }
+
+    /// [`Agent::run_episode`] with a human that also watches the episode
+    /// ([`crate::Observer`]: the episode-start plan, every step before and after acting) and
+    /// may halt it. The same seed gives the same log as `run_episode` with the same answers:
+    /// the hooks draw nothing.
+    ///
+    /// # Errors
+    /// As [`Agent::run_episode`], and [`AgentError::Halted`] as soon as
+    /// [`crate::Observer::halt`] returns a reason (checked after every hook and every answer;
+    /// an answer given together with a halt is not learned from).
+    pub fn run_episode_observed(
+        &mut self,
+        world: &World,
+        human: &mut dyn ObservedHuman,
+        rng: &mut dyn Rng,
+    ) -> Result<EpisodeLog, AgentError> {
         self.config.validate()?;
         let dm = world.domain;
         let lambda = self.estimator.profile(dm);
@@ -240,6 +259,12 @@ impl Agent {
             kappa_changes: Vec::new(),
             permission_requests: Vec::new(),
         };
+        human.episode_started(&EpisodeStart {
+            lambda: &lambda,
+            kappa: &kappa_start,
+            plan: &log.plan,
+        });
+        halted(human)?;
         let mut exec = Execution {
             values: solution.values,
             policy: solution.policy,
@@ -264,6 +289,15 @@ impl Agent {
             })?;
             let (a, planned_level) = index.split_action(planned);
             let r = dm.row_of(s, a).expect("the plan's action is applicable");
+            let at = StepStart {
+                step: log.steps.len(),
+                state: s,
+                level_before,
+                action: a,
+                planned_level,
+            };
+            human.step_started(&at);
+            halted(human)?;
             let (level, permission) = self.explore(
                 &cas,
                 &mut exec,
@@ -277,6 +311,8 @@ impl Agent {
             let a_bar = index.action(a, level);
             let cost = cas.cost(s_bar, a_bar);
             let mode = world.levels.mode(level);
+            human.acting(&at, level);
+            halted(human)?;
             // Eq. 1, one sample.
             let mut stopped = false;
             let mut signal = None;
@@ -287,6 +323,7 @@ impl Agent {
                 Mode::Verified | Mode::Supervised => {
                     let draw = rng.random::<f64>();
                     let sigma = human.feedback(s, a, level, draw);
+                    halted(human)?;
                     self.estimator
                         .observe(dm, s, a, level, sigma)
                         .map_err(|source| AgentError::Feedback {
@@ -329,6 +366,7 @@ impl Agent {
                 cost,
                 next_state: next,
             });
+            human.step_finished(log.steps.last().expect("pushed above"));
             log.realised_cost += cost;
             s_bar = index.state(next, level);
             if stopped {
@@ -340,6 +378,8 @@ impl Agent {
         }
         if let Exploration::Authors(update) = &self.config.exploration {
             let update = update.clone();
+            human.kappa_update_started();
+            halted(human)?;
             let values = log.plan.values.clone();
             self.authors_update(world, &cas, &values, &lambda, &update, human, rng, &mut log)?;
         }
@@ -352,7 +392,7 @@ impl Agent {
         &mut self,
         cas: &Cas<'_>,
         exec: &mut Execution,
-        human: &mut dyn Human,
+        human: &mut dyn ObservedHuman,
         rng: &mut dyn Rng,
         s_bar: StateId,
         r: usize,
@@ -397,6 +437,7 @@ impl Agent {
             return Ok((choice, None));
         }
         let granted = human.permit(s, a, choice);
+        halted(human)?;
         log.permission_requests.push(PermissionRequest {
             state: s,
             action: a,
@@ -457,7 +498,7 @@ impl Agent {
         values: &[f64],
         lambda: &FeedbackProfile,
         update: &AuthorsKappaUpdate,
-        human: &mut dyn Human,
+        human: &mut dyn ObservedHuman,
         rng: &mut dyn Rng,
         log: &mut EpisodeLog,
     ) -> Result<(), AgentError> {
@@ -527,6 +568,8 @@ impl Agent {
             } else {
                 kappa.contains(to) || ask(to)
             };
+            // A halt discards the answer that came with it: κ is left as it was.
+            halted(human)?;
             if !open {
                 continue;
             }
@@ -621,6 +664,14 @@ pub(crate) fn compose<'a>(
         context: context.to_string(),
         source,
     })
+}
+
+/// [`AgentError::Halted`] if the human asked to halt the episode.
+fn halted(human: &mut dyn ObservedHuman) -> Result<(), AgentError> {
+    match human.halt() {
+        Some(reason) => Err(AgentError::Halted { reason }),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]

@@ -85,4 +85,12 @@ pub enum AgentError {
         /// Its domain state.
         domain_state: StateId,
     },
+    /// The human halted the episode ([`crate::Observer::halt`]: an operator quit, or a
+    /// replayed log had no answer and its fallback is to stop). κ and λ̂ keep every answer
+    /// given before the halt.
+    #[error("the episode was halted: {reason}")]
+    Halted {
+        /// Why, in the human's words.
+        reason: String,
+    },
 }

@@ -90,15 +90,24 @@ mod agent;
 mod config;
 mod error;
 pub mod explore;
+pub mod feedback_log;
 pub mod metrics;
+mod observe;
 mod plan;
+mod replay;
 
 pub use agent::{Agent, EpisodeLog, KappaChange, PermissionRequest, Step};
 pub use config::{
     AgentConfig, AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope, World, estimator_for,
 };
 pub use error::AgentError;
+pub use feedback_log::{
+    FeedbackLog, FeedbackLogWriter, FeedbackRecord, HumanKind, LogError, LoggingHuman, WarmStart,
+    warm_start,
+};
+pub use observe::{EpisodeStart, ObservedHuman, Observer, StepStart, Unobserved};
 pub use plan::{Compilation, Plan};
+pub use replay::{Fallback, ReplayHuman};
 
 #[cfg(test)]
 mod testutil;

@@ -7,6 +7,7 @@
 mod aggregate;
 mod experiment;
 mod inspect;
+mod operate;
 mod overrides;
 mod plan;
 mod plot;
@@ -77,6 +78,9 @@ enum Command {
     Plot(plot::Args),
     /// Print the sizes of a domain directory's CAS and its κ₀ histogram.
     Inspect(inspect::Args),
+    /// Run episodes with a person as the human authority (terminal UI), or replay a recorded
+    /// feedback log; every answer is logged (docs/operator.md).
+    Operate(operate::Args),
 }
 
 fn solve(args: SolveArgs) -> anyhow::Result<()> {
@@ -131,6 +135,7 @@ fn main() -> std::process::ExitCode {
         Command::Aggregate(args) => aggregate::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Inspect(args) => inspect::run(args),
+        Command::Operate(args) => operate::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -4,3 +4,4 @@
 mod av;
 mod campus;
 mod convergence;
+mod feedback_log;

@@ -1,0 +1,321 @@
+//! The feedback log on the bundled campus: logging any human, replaying a log to the same
+//! trajectory and κ, warm starts, fallbacks, and every reader error with its file:line.
+
+use cas_agent::feedback_log::{AnswerKind, FeedbackRecord};
+use cas_agent::{
+    AgentError, EpisodeLog, Exploration, Fallback, FeedbackLog, FeedbackLogWriter, GatedScope,
+    HumanKind, LoggingHuman, ReplayHuman, warm_start,
+};
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+
+use crate::campus::Setup;
+
+const GATED: Exploration = Exploration::Gated {
+    temperature: 1.0,
+    scope: GatedScope::NewLevels,
+};
+
+/// Runs `episodes` episodes of `human` with seed 7, every answer logged to `path`.
+fn logged_run<H: cas_agent::ObservedHuman>(
+    setup: &Setup,
+    human: H,
+    kind: HumanKind,
+    path: &std::path::Path,
+    episodes: u32,
+) -> (Vec<EpisodeLog>, cas_autonomy::AutonomyProfile) {
+    let mut agent = setup.agent(GATED);
+    let writer = FeedbackLogWriter::append(path).unwrap();
+    let mut human = LoggingHuman::new(human, &setup.dm, &setup.levels.levels, kind, writer);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let world = setup.world();
+    let logs = (0..episodes)
+        .map(|e| {
+            human.set_episode(0, e);
+            agent
+                .run_episode_observed(&world, &mut human, &mut rng)
+                .unwrap()
+        })
+        .collect();
+    (logs, agent.kappa().clone())
+}
+
+#[test]
+fn a_logged_simulated_run_replays_to_the_same_trajectory_and_kappa() {
+    let setup = Setup::new();
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first.jsonl");
+    let (logs, kappa) = logged_run(&setup, setup.truth.clone(), HumanKind::Simulated, &first, 3);
+
+    // One record per signal and per permission, each at the step it was given.
+    let log = FeedbackLog::read(&first).unwrap();
+    let signals: usize = logs.iter().map(|l| l.signals().count()).sum();
+    let permissions: usize = logs.iter().map(|l| l.permission_requests.len()).sum();
+    assert!(signals > 0 && permissions > 0, "{signals} {permissions}");
+    assert_eq!(log.records.len(), signals + permissions);
+    for r in &log.records {
+        let rec: &FeedbackRecord = &r.record;
+        let step = &logs[rec.episode as usize].steps[rec.step.unwrap()];
+        assert_eq!(rec.state, setup.dm.state_name(step.state));
+        assert_eq!(rec.action, setup.dm.action_name(step.action));
+        assert_eq!(rec.human, HumanKind::Simulated);
+        match rec.kind {
+            AnswerKind::Signal => {
+                assert_eq!(rec.level, setup.levels.levels.name(step.level));
+                assert_eq!(rec.signal.map(Into::into), step.signal);
+            }
+            AnswerKind::Permission => {
+                let (level, granted) = step.permission.unwrap();
+                assert_eq!(rec.level, setup.levels.levels.name(level));
+                assert_eq!(rec.granted, Some(granted));
+            }
+        }
+        // The visible features are recorded; the hidden visibility only at crosswalks.
+        assert!(rec.features.contains_key("region"), "{:?}", rec.features);
+    }
+
+    // The replay, logged again, asks exactly the logged questions and ends where the run did.
+    let second = dir.path().join("second.jsonl");
+    let replay = ReplayHuman::new(&log, &setup.dm, &setup.levels.levels, Fallback::Stop).unwrap();
+    let mut agent = setup.agent(GATED);
+    let writer = FeedbackLogWriter::append(&second).unwrap();
+    let mut human = LoggingHuman::new(
+        replay,
+        &setup.dm,
+        &setup.levels.levels,
+        HumanKind::Replay,
+        writer,
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let world = setup.world();
+    for (e, expected) in logs.iter().enumerate() {
+        human.set_episode(0, e as u32);
+        let got = agent
+            .run_episode_observed(&world, &mut human, &mut rng)
+            .unwrap();
+        assert_eq!(got.steps, expected.steps, "episode {e}");
+        assert_eq!(got.kappa_changes, expected.kappa_changes, "episode {e}");
+    }
+    assert_eq!(agent.kappa(), &kappa);
+    let (replay, writer) = human.into_parts();
+    assert_eq!(
+        (replay.replayed(), replay.fallbacks(), replay.unused()),
+        (signals + permissions, 0, 0)
+    );
+    assert_eq!(writer.written(), signals + permissions);
+    let again = FeedbackLog::read(&second).unwrap();
+    for (a, b) in log.records.iter().zip(&again.records) {
+        assert_eq!(b.record.human, HumanKind::Replay);
+        assert_eq!(
+            (
+                &a.record.state,
+                &a.record.action,
+                &a.record.level,
+                a.record.signal,
+                a.record.granted
+            ),
+            (
+                &b.record.state,
+                &b.record.action,
+                &b.record.level,
+                b.record.signal,
+                b.record.granted
+            )
+        );
+    }
+}
+
+#[test]
+fn a_warm_start_feeds_every_signal_and_grant() {
+    let setup = Setup::new();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("log.jsonl");
+    let (logs, kappa) = logged_run(&setup, setup.truth.clone(), HumanKind::Simulated, &path, 2);
+    let log = FeedbackLog::read(&path).unwrap();
+    let mut kappa0 = setup.kappa0();
+    let mut estimator =
+        cas_agent::estimator_for(&setup.feedback, &setup.dm, &setup.levels.levels).unwrap();
+    let warm = warm_start(
+        &log,
+        &setup.dm,
+        &setup.levels.levels,
+        &mut kappa0,
+        estimator.as_mut(),
+    )
+    .unwrap();
+    let signals: usize = logs.iter().map(|l| l.signals().count()).sum();
+    let grants: usize = logs.iter().map(|l| l.kappa_changes.len()).sum();
+    assert_eq!(warm.signals, signals);
+    assert_eq!(warm.grants, grants);
+    assert_eq!(estimator.n_observations(), signals);
+    // Under gated exploration κ changes only by grants, so the warm κ is the run's final κ.
+    assert_eq!(kappa0, kappa);
+}
+
+#[test]
+fn an_exhausted_replay_stops_or_falls_back_as_stated() {
+    let setup = Setup::new();
+    let empty = FeedbackLog::parse("empty.jsonl", "").unwrap();
+    let world = setup.world();
+    let levels = &setup.levels.levels;
+
+    let mut human = ReplayHuman::new(&empty, &setup.dm, levels, Fallback::Stop).unwrap();
+    let mut agent = setup.agent(GATED);
+    let err = agent
+        .run_episode_observed(&world, &mut human, &mut ChaCha8Rng::seed_from_u64(1))
+        .unwrap_err();
+    let AgentError::Halted { reason } = &err else {
+        panic!("{err}")
+    };
+    assert!(
+        reason.starts_with("the feedback log empty.jsonl has no ")
+            && reason.ends_with("(asked 1 time(s); the fallback is to stop)"),
+        "{reason}"
+    );
+    // Nothing was learned from the discarded answer.
+    assert_eq!(agent.estimator().n_observations(), 0);
+
+    // The simulated fallback is the simulated human, draw for draw.
+    let mut replay = ReplayHuman::new(
+        &empty,
+        &setup.dm,
+        levels,
+        Fallback::Simulated(Box::new(setup.truth.clone())),
+    )
+    .unwrap();
+    let mut a = setup.agent(GATED);
+    let via_replay = a
+        .run_episode_observed(&world, &mut replay, &mut ChaCha8Rng::seed_from_u64(1))
+        .unwrap();
+    let mut b = setup.agent(GATED);
+    let direct = b
+        .run_episode(
+            &world,
+            &mut setup.truth.clone(),
+            &mut ChaCha8Rng::seed_from_u64(1),
+        )
+        .unwrap();
+    assert_eq!(via_replay.steps, direct.steps);
+    assert!(replay.fallbacks() > 0 && replay.replayed() == 0);
+
+    // A fixed answer: approve everything, refuse every new level (κ never changes).
+    let mut fixed = ReplayHuman::new(
+        &empty,
+        &setup.dm,
+        levels,
+        Fallback::Fixed {
+            proceed: true,
+            grant: false,
+        },
+    )
+    .unwrap();
+    let mut c = setup.agent(GATED);
+    let log = c
+        .run_episode_observed(&world, &mut fixed, &mut ChaCha8Rng::seed_from_u64(1))
+        .unwrap();
+    assert!(log.signals().all(|s| s.proceeds()));
+    assert!(log.kappa_changes.is_empty());
+    assert_eq!(c.kappa(), &setup.kappa0());
+}
+
+/// One valid record line, with `edit` applied to its JSON.
+fn line(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let mut v = serde_json::json!({
+        "v": 1, "time": "2026-12-13T17:00:00Z", "human": "operator", "trial": 0,
+        "episode": 0, "step": 0, "kind": "signal", "state": "d", "state_id": 0,
+        "action": "east", "level": "verified", "signal": "approve",
+        "features": {"region": "b1"}
+    });
+    edit(&mut v);
+    serde_json::to_string(&v).unwrap()
+}
+
+fn error_of(text: &str) -> String {
+    let setup = Setup::new();
+    let d = setup.campus.room_state("d").unwrap().index();
+    let text = text.replace("\"state_id\":0", &format!("\"state_id\":{d}"));
+    match FeedbackLog::parse("log.jsonl", &text) {
+        Err(e) => e.to_string(),
+        Ok(log) => log
+            .resolve(&setup.dm, &setup.levels.levels)
+            .map(|_| "no error".to_string())
+            .unwrap_or_else(|e| e.to_string()),
+    }
+}
+
+#[test]
+fn the_reader_names_the_file_line_and_field_of_every_bad_record() {
+    let good = line(|_| {});
+    assert_eq!(error_of(&good), "no error");
+    let cases: Vec<(String, &str)> = vec![
+        (
+            format!("{good}\n{{not json\n"),
+            "log.jsonl:2: not a feedback record: key must be a string",
+        ),
+        (
+            format!("{good}\n\n{}", line(|v| v["v"] = 2.into())),
+            "log.jsonl:3: field `v`: log format version 2 is not supported",
+        ),
+        (
+            line(|v| v["colour"] = "red".into()),
+            "log.jsonl:1: not a feedback record: unknown field `colour`",
+        ),
+        (
+            line(|v| {
+                v.as_object_mut().unwrap().remove("action");
+            }),
+            "log.jsonl:1: not a feedback record: missing field `action`",
+        ),
+        (
+            line(|v| v["time"] = "yesterday".into()),
+            "log.jsonl:1: not a feedback record:",
+        ),
+        (
+            line(|v| v["kind"] = "permission".into()),
+            "log.jsonl:1: a `permission` record needs the field `granted` and no field `signal`",
+        ),
+        (
+            line(|v| {
+                v.as_object_mut().unwrap().remove("signal");
+            }),
+            "log.jsonl:1: a `signal` record needs the field `signal` and no field `granted`",
+        ),
+        (
+            line(|v| v["state"] = "zz".into()),
+            "log.jsonl:1: field `state`: `zz` is not a state of domain `campus`",
+        ),
+        (
+            line(|v| v["state_id"] = 1.into()),
+            "log.jsonl:1: field `state_id`: 1 is not the id of state `d`",
+        ),
+        (
+            line(|v| v["action"] = "fly".into()),
+            "log.jsonl:1: field `action`: `fly` is not an action of domain `campus` (actions: south, west",
+        ),
+        (
+            line(|v| v["level"] = "autopilot".into()),
+            "log.jsonl:1: field `level`: `autopilot` is not a level (levels: none, verified, supervised, unsupervised)",
+        ),
+        (
+            line(|v| v["level"] = "supervised".into()),
+            "log.jsonl:1: field `signal`: level `supervised` (Supervised) cannot give the signal Approve",
+        ),
+        (
+            line(|v| v["signal"] = "maybe".into()),
+            "log.jsonl:1: not a feedback record: unknown variant `maybe`",
+        ),
+    ];
+    for (text, expected) in cases {
+        let got = error_of(&text);
+        assert!(got.starts_with(expected), "got {got:?}\nwant {expected:?}");
+    }
+}
+
+#[test]
+fn a_missing_log_file_is_an_io_error_naming_it() {
+    let err = FeedbackLog::read("/nonexistent/log.jsonl").unwrap_err();
+    assert!(
+        err.to_string().starts_with("/nonexistent/log.jsonl: "),
+        "{err}"
+    );
+}

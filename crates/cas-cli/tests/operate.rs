@@ -1,0 +1,355 @@
+//! `cas operate` driven through a real pseudo-terminal: scripted keys, the screen read back
+//! through a terminal emulator, the feedback log and session.json checked, and the recorded
+//! session replayed to the same trajectory and κ.
+
+use std::io::{Read, Write};
+use std::num::NonZeroU16;
+use std::path::Path;
+use std::process::Command;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use portable_pty::{CommandBuilder, PtySize, native_pty_system};
+
+/// A short campus task: room d to room a, through four doors (about 15 steps).
+const TASK: [&str; 6] = ["operate", "campus-single", "--start", "d", "--goal", "a"];
+
+struct Tui {
+    screen: Arc<Mutex<vt100::Parser>>,
+    writer: Box<dyn Write + Send>,
+    child: Box<dyn portable_pty::Child + Send + Sync>,
+}
+
+impl Tui {
+    fn spawn(args: &[&str]) -> Tui {
+        let pair = native_pty_system()
+            .openpty(PtySize {
+                rows: 48,
+                cols: 120,
+                pixel_width: 0,
+                pixel_height: 0,
+            })
+            .unwrap();
+        let mut cmd = CommandBuilder::new(env!("CARGO_BIN_EXE_cas"));
+        cmd.args(args);
+        cmd.env("TERM", "xterm-256color");
+        let child = pair.slave.spawn_command(cmd).unwrap();
+        drop(pair.slave);
+        let mut reader = pair.master.try_clone_reader().unwrap();
+        let writer = pair.master.take_writer().unwrap();
+        let screen = Arc::new(Mutex::new(vt100::Parser::new(
+            NonZeroU16::new(48).unwrap(),
+            NonZeroU16::new(120).unwrap(),
+            0,
+        )));
+        let sink = Arc::clone(&screen);
+        std::thread::spawn(move || {
+            // The master is kept alive by this thread, so the reader sees EOF when the child
+            // exits.
+            let _master = pair.master;
+            let mut buf = [0u8; 8192];
+            while let Ok(n) = reader.read(&mut buf) {
+                if n == 0 {
+                    break;
+                }
+                sink.lock().unwrap().process(&buf[..n]);
+            }
+        });
+        Tui {
+            screen,
+            writer,
+            child,
+        }
+    }
+
+    fn contents(&self) -> String {
+        self.screen.lock().unwrap().screen().contents()
+    }
+
+    /// Waits until the screen contains `text` (true) or the process has exited (false).
+    fn wait_for(&mut self, text: &str) -> bool {
+        let start = Instant::now();
+        loop {
+            if self.contents().contains(text) {
+                return true;
+            }
+            if self.child.try_wait().unwrap().is_some() {
+                // Let the reader thread drain the last output.
+                std::thread::sleep(Duration::from_millis(100));
+                return self.contents().contains(text);
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "timed out waiting for {text:?}; screen:\n{}",
+                self.contents()
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    fn key(&mut self, c: char) {
+        write!(self.writer, "{c}").unwrap();
+        self.writer.flush().unwrap();
+    }
+
+    fn wait_exit(&mut self) -> portable_pty::ExitStatus {
+        let start = Instant::now();
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                std::thread::sleep(Duration::from_millis(100));
+                return status;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "cas did not exit"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+}
+
+fn read_log(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("feedback.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+fn session(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap()
+}
+
+/// Answers every question by the script: disapprove every third verified question, refuse
+/// every second permission, otherwise the first key (approve, let it run, grant, take over).
+/// Returns the keys sent, in order.
+fn operate(tui: &mut Tui) -> Vec<char> {
+    let mut sent = Vec::new();
+    for n in 1.. {
+        if !tui.wait_for(&format!("Question {n}:")) {
+            break;
+        }
+        let screen = tui.contents();
+        let key = if screen.contains("[a] approve ⊕") {
+            if n % 3 == 0 { 'd' } else { 'a' }
+        } else if screen.contains("[l] let it run ∅") {
+            'l'
+        } else if screen.contains("[y] grant") {
+            if n % 2 == 0 { 'n' } else { 'y' }
+        } else if screen.contains("[t] take over") {
+            't'
+        } else {
+            panic!("question {n} offers no known key:\n{screen}");
+        };
+        tui.key(key);
+        sent.push(key);
+        assert!(n < 300, "the session did not end");
+    }
+    sent
+}
+
+#[test]
+fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("operator");
+    let out_s = out.to_str().unwrap();
+    let mut args = TASK.to_vec();
+    args.extend(["--out", out_s]);
+    let mut tui = Tui::spawn(&args);
+
+    // The first screen: the map with the agent and the goal, the state, the plan, λ̂, a
+    // question with its keys.
+    assert!(tui.wait_for("Question 1:"));
+    let first = tui.contents();
+    for expected in [
+        "cas operate · campus · episode 1/1 · step 1",
+        " map ",
+        "@",
+        "G",
+        "State      d",
+        "region: ",
+        "Action     ",
+        "λ̂          ",
+        "κ(s, a)    {",
+        "[q] quit",
+    ] {
+        assert!(first.contains(expected), "no {expected:?} in\n{first}");
+    }
+
+    let sent = operate(&mut tui);
+    let status = tui.wait_exit();
+    assert!(status.success(), "{status:?}\n{}", tui.contents());
+    // The terminal is restored: off the alternate screen, the summary printed.
+    assert!(!tui.screen.lock().unwrap().screen().alternate_screen());
+    assert!(
+        tui.contents().contains("session saved: "),
+        "{}",
+        tui.contents()
+    );
+
+    // Every signal and permission is logged with the operator's key; take-overs are not
+    // answers to the agent and are not logged.
+    let log = read_log(&out);
+    let answers: Vec<char> = sent.iter().copied().filter(|&k| k != 't').collect();
+    assert!(answers.len() >= 4, "{sent:?}");
+    assert_eq!(log.len(), answers.len());
+    for (record, key) in log.iter().zip(&answers) {
+        assert_eq!(record["human"], "operator");
+        let expected = match key {
+            'a' => ("signal", serde_json::json!("approve")),
+            'd' => ("signal", serde_json::json!("disapprove")),
+            'l' => ("signal", serde_json::json!("none")),
+            'y' => ("permission", serde_json::json!(true)),
+            'n' => ("permission", serde_json::json!(false)),
+            other => panic!("unexpected key {other}"),
+        };
+        assert_eq!(record["kind"], expected.0);
+        let field = if expected.0 == "signal" {
+            "signal"
+        } else {
+            "granted"
+        };
+        assert_eq!(record[field], expected.1, "{record}");
+        assert!(record["time"].as_str().unwrap().ends_with('Z'));
+    }
+    let operated = session(&out);
+    assert_eq!(operated["human"], "operator");
+    assert_eq!(operated["episodes"][0]["reached_goal"], true);
+    assert_eq!(operated["halted"], serde_json::Value::Null);
+
+    // The replay needs no terminal and reproduces the trajectory and κ exactly.
+    let replayed_dir = dir.path().join("replay");
+    let log_path = out.join("feedback.jsonl");
+    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(TASK)
+        .args(["--replay", log_path.to_str().unwrap(), "--fallback", "stop"])
+        .args(["--out", replayed_dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains(&format!(
+            "replay: {} answer(s) from the log, 0 from the fallback, 0 unused",
+            answers.len()
+        )),
+        "{stdout}"
+    );
+    let replayed = session(&replayed_dir);
+    assert_eq!(replayed["human"], "replay");
+    assert_eq!(replayed["episodes"], operated["episodes"]);
+    assert_eq!(replayed["kappa"], operated["kappa"]);
+}
+
+#[test]
+fn q_ends_the_session_cleanly_and_saves_what_was_answered() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("quit");
+    let mut args = TASK.to_vec();
+    args.extend(["--out", out.to_str().unwrap(), "--episodes", "3"]);
+    let mut tui = Tui::spawn(&args);
+    let mut answered = 0;
+    for n in 1..=2 {
+        assert!(tui.wait_for(&format!("Question {n}:")));
+        let screen = tui.contents();
+        let key = ['a', 'l', 'y', 't']
+            .into_iter()
+            .find(|k| screen.contains(&format!("[{k}] ")))
+            .unwrap();
+        tui.key(key);
+        answered += usize::from(key != 't');
+    }
+    assert!(tui.wait_for("Question 3:"));
+    tui.key('q');
+    let status = tui.wait_exit();
+    assert!(status.success(), "{status:?}");
+    assert!(!tui.screen.lock().unwrap().screen().alternate_screen());
+    let text = tui.contents();
+    assert!(
+        text.contains("stopped early: the operator quit (q)"),
+        "{text}"
+    );
+    assert_eq!(read_log(&out).len(), answered);
+    let s = session(&out);
+    assert_eq!(s["halted"], "the operator quit (q)");
+    assert_eq!(s["episodes"].as_array().unwrap().len(), 1);
+    assert_eq!(s["episodes"][0]["halted"], "the operator quit (q)");
+}
+
+#[test]
+fn without_a_terminal_operate_fails_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("none");
+    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(TASK)
+        .args(["--out", out.to_str().unwrap()])
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.starts_with("error: cas operate needs a terminal: stdin is not a TTY"),
+        "{stderr}"
+    );
+    assert!(!out.exists(), "nothing is written");
+}
+
+#[test]
+fn a_warm_start_from_a_simulated_session_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("sim");
+    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(TASK)
+        .args([
+            "--simulated",
+            "--episodes",
+            "2",
+            "--out",
+            first.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let log = read_log(&first);
+    let signals = log.iter().filter(|r| r["kind"] == "signal").count();
+    assert!(signals > 0 && log.iter().all(|r| r["human"] == "simulated"));
+
+    let second = dir.path().join("warm");
+    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(TASK)
+        .args(["--simulated", "--out", second.to_str().unwrap()])
+        .args([
+            "--feedback-log",
+            first.join("feedback.jsonl").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = session(&second);
+    assert_eq!(s["warm_start"]["signals"], signals);
+
+    // A log that does not fit the domain is refused with its file:line and field.
+    let bad = dir.path().join("bad.jsonl");
+    let mut text = std::fs::read_to_string(first.join("feedback.jsonl")).unwrap();
+    let second_line = text.lines().nth(1).unwrap().to_string();
+    let broken = second_line.replacen("\"action\":\"", "\"action\":\"fly", 1);
+    text = text.replacen(&second_line, &broken, 1);
+    std::fs::write(&bad, text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(TASK)
+        .args([
+            "--simulated",
+            "--out",
+            dir.path().join("x").to_str().unwrap(),
+        ])
+        .args(["--feedback-log", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.starts_with(&format!("error: {}:2: field `action`: `fly", bad.display())),
+        "{stderr}"
+    );
+}

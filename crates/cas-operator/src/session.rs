@@ -1,0 +1,516 @@
+//! [`Session`]: one agent, set up from an experiment spec or a domain directory, run for a few
+//! episodes with any human, every answer logged, the outcome saved in `session.json`.
+
+use std::path::{Path, PathBuf};
+
+use cas_agent::{
+    Agent, AgentConfig, AgentError, AuthorsKappaUpdate, DisallowedQ, EpisodeStart, Exploration,
+    FeedbackLog, GatedScope, LogError, ObservedHuman, Observer, Step, StepStart, WarmStart, World,
+    estimator_for, warm_start,
+};
+use cas_autonomy::{AutonomyProfile, Level};
+use cas_domain::{ActionId, DomainModel, Ssp, StateId};
+use cas_experiment::spec::{ExplorationSpec, GatedScopeSpec, TaskSpec};
+use cas_experiment::{BundleError, Domain, DomainBundle, LoadedSpec, SpecError};
+use cas_feedback::{Human, Signal};
+use cas_solver::SolverConfig;
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+use serde::Serialize;
+
+use crate::OperatorError;
+
+/// What a session changes from its spec.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SessionOptions {
+    /// Episodes to run (default 1).
+    pub episodes: Option<u32>,
+    /// The agent's seed (default: the spec's seed; 0 for a domain directory).
+    pub seed: Option<u64>,
+    /// The step cap of one episode (default: the spec's, or 2000).
+    pub max_steps: Option<u32>,
+    /// Campus: the start room (default: the spec's task, else the domain's).
+    pub start: Option<String>,
+    /// Campus: the goal room.
+    pub goal: Option<String>,
+    /// AV: the location.
+    pub location: Option<String>,
+}
+
+/// One agent and its world, ready to run episodes.
+#[derive(Debug)]
+pub struct Session {
+    /// What the session was made from (a spec name or path, or a domain directory).
+    pub source: String,
+    /// The domain directory, loaded.
+    pub bundle: DomainBundle,
+    /// The task's domain model (same states and rows as the base model).
+    pub dm: DomainModel,
+    /// The task, for people: `d → s` or the AV location.
+    pub task: String,
+    /// How the agent learns and plans.
+    pub config: AgentConfig,
+    /// The agent's seed.
+    pub seed: u64,
+    /// Episodes to run.
+    pub episodes: u32,
+}
+
+impl Session {
+    /// A session from `source`: a domain directory (gated exploration with temperature 1 and
+    /// new levels only, interval iteration to 1e-6, the domain's default task), or an
+    /// experiment spec, bundled by name or a file (its domain, task, exploration, solver,
+    /// seed and step cap; a random task is replaced by the domain's default task, since a
+    /// person operates one task at a time).
+    ///
+    /// # Errors
+    /// The spec's or the domain's problems (each with file:line), or a task that does not
+    /// exist in the domain.
+    pub fn load(source: &str, options: &SessionOptions) -> Result<Session, OperatorError> {
+        let (bundle, task, config, seed) = if Path::new(source).is_dir() {
+            let bundle = DomainBundle::load_dir(source).map_err(OperatorError::Bundle)?;
+            let config = AgentConfig {
+                exploration: Exploration::Gated {
+                    temperature: 1.0,
+                    scope: GatedScope::NewLevels,
+                },
+                max_steps: 2000,
+                solver: SolverConfig::default(),
+            };
+            (bundle, None, config, 0)
+        } else {
+            let loaded = LoadedSpec::resolve(source).map_err(OperatorError::Spec)?;
+            let bundle = loaded.load_domain().map_err(OperatorError::Spec)?;
+            let spec = &loaded.spec;
+            let config = AgentConfig {
+                exploration: exploration(&spec.exploration),
+                max_steps: spec.max_steps,
+                solver: spec.solver.config(),
+            };
+            (bundle, Some(spec.task.clone()), config, spec.seed)
+        };
+        let mut config = config;
+        if let Some(m) = options.max_steps {
+            config.max_steps = m;
+        }
+        config
+            .validate()
+            .map_err(|e| OperatorError::Agent(Box::new(e)))?;
+        let (dm, task) = task_model(&bundle, task.as_ref(), options)?;
+        Ok(Session {
+            source: source.to_string(),
+            bundle,
+            dm,
+            task,
+            config,
+            seed: options.seed.unwrap_or(seed),
+            episodes: options.episodes.unwrap_or(1),
+        })
+    }
+
+    /// A fresh agent (κ₀, an untrained estimator), warm-started from `log` if given.
+    ///
+    /// # Errors
+    /// A log record that does not fit the domain ([`LogError`] with file:line).
+    pub fn agent(
+        &self,
+        log: Option<&FeedbackLog>,
+    ) -> Result<(Agent, Option<WarmStart>), OperatorError> {
+        let base = self.bundle.base_model();
+        let levels = self.bundle.levels();
+        let mut kappa = self.bundle.kappa0(base);
+        let mut estimator = estimator_for(&self.bundle.feedback, base, levels)
+            .map_err(|e| OperatorError::Task(format!("cannot build the λ̂ estimator: {e}")))?;
+        let warm = match log {
+            Some(log) => Some(
+                warm_start(log, base, levels, &mut kappa, estimator.as_mut())
+                    .map_err(OperatorError::Log)?,
+            ),
+            None => None,
+        };
+        Ok((Agent::new(kappa, estimator, self.config.clone()), warm))
+    }
+
+    /// Runs the session's episodes with `human` (usually a [`cas_agent::LoggingHuman`];
+    /// `set_episode` is called before each episode), seeded with [`Session::seed`]. A halt
+    /// ([`Observer::halt`]: the operator quit, a replay ran out) ends the session normally,
+    /// with the halted episode's steps so far.
+    ///
+    /// # Errors
+    /// An agent error other than a halt (the outcome so far is in the error's context only).
+    pub fn run(
+        &self,
+        agent: &mut Agent,
+        human: &mut dyn SessionHuman,
+    ) -> Result<SessionOutcome, OperatorError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let levels = self.bundle.levels();
+        let world = World {
+            domain: &self.dm,
+            levels,
+            autonomy_cost: &self.bundle.levels.autonomy_cost,
+            human_cost: &self.bundle.feedback.human_cost,
+            human_transition: &self.bundle.feedback.human_transition,
+            cas_config: &self.bundle.cas,
+        };
+        let mut outcome = SessionOutcome::default();
+        for episode in 0..self.episodes {
+            human.begin_episode(0, episode);
+            let mut tracker = Tracker {
+                inner: &mut *human,
+                steps: Vec::new(),
+            };
+            let result = agent.run_episode_observed(&world, &mut tracker, &mut rng);
+            let steps = std::mem::take(&mut tracker.steps);
+            match result {
+                Ok(log) => outcome.episodes.push(self.episode_record(
+                    episode,
+                    &log.steps,
+                    log.truncated,
+                    None,
+                )),
+                Err(AgentError::Halted { reason }) => {
+                    outcome.episodes.push(self.episode_record(
+                        episode,
+                        &steps,
+                        false,
+                        Some(&reason),
+                    ));
+                    outcome.halted = Some(reason);
+                    break;
+                }
+                Err(e) => return Err(OperatorError::Agent(Box::new(e))),
+            }
+        }
+        outcome.kappa = self.kappa_changes(agent.kappa());
+        Ok(outcome)
+    }
+
+    fn episode_record(
+        &self,
+        episode: u32,
+        steps: &[Step],
+        truncated: bool,
+        halted: Option<&str>,
+    ) -> EpisodeRecord {
+        let dm = &self.dm;
+        let levels = self.bundle.levels();
+        let level = |l: Level| levels.name(l).to_string();
+        EpisodeRecord {
+            episode,
+            steps: steps
+                .iter()
+                .map(|s| StepRecord {
+                    state: dm.state_name(s.state).to_string(),
+                    action: dm.action_name(s.action).to_string(),
+                    planned_level: level(s.planned_level),
+                    level: level(s.level),
+                    signal: s.signal.map(cas_agent::feedback_log::LoggedSignal::from),
+                    permission: s.permission.map(|(l, granted)| PermissionRecord {
+                        level: level(l),
+                        granted,
+                    }),
+                    cost: s.cost,
+                    next_state: dm.state_name(s.next_state).to_string(),
+                })
+                .collect(),
+            realised_cost: steps.iter().map(|s| s.cost).sum(),
+            reached_goal: steps.last().is_some_and(|s| dm.is_goal(s.next_state)),
+            truncated,
+            halted: halted.map(str::to_string),
+        }
+    }
+
+    /// Every (s, a) whose κ differs from κ₀, in row order.
+    fn kappa_changes(&self, kappa: &AutonomyProfile) -> Vec<KappaRecord> {
+        let base = self.bundle.base_model();
+        let levels = self.bundle.levels();
+        let kappa0 = self.bundle.kappa0(base);
+        let index = kappa.row_index();
+        (0..index.n_rows())
+            .filter(|&r| kappa.allowed_row(r) != kappa0.allowed_row(r))
+            .map(|r| KappaRecord {
+                state: base.state_name(index.row_state(r)).to_string(),
+                action: base.action_name(index.row_action(r)).to_string(),
+                kappa0: kappa0
+                    .allowed_row(r)
+                    .iter()
+                    .map(|l| levels.name(l).to_string())
+                    .collect(),
+                kappa: kappa
+                    .allowed_row(r)
+                    .iter()
+                    .map(|l| levels.name(l).to_string())
+                    .collect(),
+            })
+            .collect()
+    }
+}
+
+/// The agent configuration an experiment spec describes (as the experiment runner builds it).
+fn exploration(spec: &ExplorationSpec) -> Exploration {
+    match spec {
+        ExplorationSpec::Gated { temperature, scope } => Exploration::Gated {
+            temperature: *temperature,
+            scope: match scope {
+                GatedScopeSpec::NewLevels => GatedScope::NewLevels,
+                GatedScopeSpec::AllAdjacent => GatedScope::AllAdjacent,
+            },
+        },
+        ExplorationSpec::Authors {
+            persistence,
+            enter_top_threshold,
+            enter_bottom_threshold,
+            absorbing_ends,
+            accumulate_potential,
+        } => Exploration::Authors(AuthorsKappaUpdate {
+            persistence: *persistence,
+            enter_top_threshold: *enter_top_threshold,
+            enter_bottom_threshold: *enter_bottom_threshold,
+            absorbing_ends: *absorbing_ends,
+            accumulate_potential: *accumulate_potential,
+            disallowed_q: DisallowedQ::AsIfAllowed,
+        }),
+        ExplorationSpec::Off => Exploration::Off,
+    }
+}
+
+fn task_model(
+    bundle: &DomainBundle,
+    task: Option<&TaskSpec>,
+    options: &SessionOptions,
+) -> Result<(DomainModel, String), OperatorError> {
+    let bad = |m: String| OperatorError::Task(m);
+    match &bundle.domain {
+        Domain::Campus(c) => {
+            if options.location.is_some() {
+                return Err(bad("--location is for the AV domain, not campus".into()));
+            }
+            let (spec_start, spec_goal) = match task {
+                Some(TaskSpec::Fixed { start, goal }) => (start.as_str(), goal.as_str()),
+                _ => c.task(),
+            };
+            let start = options.start.as_deref().unwrap_or(spec_start);
+            let goal = options.goal.as_deref().unwrap_or(spec_goal);
+            let dm = c
+                .domain_model(start, goal)
+                .map_err(|e| bad(e.to_string()))?;
+            Ok((dm, format!("{start} → {goal}")))
+        }
+        Domain::Av(av) => {
+            if options.start.is_some() || options.goal.is_some() {
+                return Err(bad(
+                    "--start and --goal are for the campus domain; the AV takes --location".into(),
+                ));
+            }
+            let location = match (&options.location, task) {
+                (Some(l), _) => l.clone(),
+                (None, Some(TaskSpec::Location(l))) => l.clone(),
+                _ => av.locations()[0].name().to_string(),
+            };
+            let dm = av.model_for(&location).map_err(|e| bad(e.to_string()))?;
+            Ok((dm, location))
+        }
+    }
+}
+
+/// A human a session can run: an [`ObservedHuman`] told where each episode starts
+/// ([`cas_agent::LoggingHuman::set_episode`]).
+pub trait SessionHuman: ObservedHuman {
+    /// Episode `episode` of trial `trial` starts.
+    fn begin_episode(&mut self, trial: u32, episode: u32);
+}
+
+impl<H: ObservedHuman> SessionHuman for cas_agent::LoggingHuman<'_, H> {
+    fn begin_episode(&mut self, trial: u32, episode: u32) {
+        self.set_episode(trial, episode);
+    }
+}
+
+/// Keeps the steps of an episode, so a halted episode's steps are not lost.
+struct Tracker<'h> {
+    inner: &'h mut dyn SessionHuman,
+    steps: Vec<Step>,
+}
+
+impl Human for Tracker<'_> {
+    fn feedback(&mut self, s: StateId, a: ActionId, level: Level, draw: f64) -> Signal {
+        self.inner.feedback(s, a, level, draw)
+    }
+
+    fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
+        self.inner.permit(s, a, level)
+    }
+}
+
+impl Observer for Tracker<'_> {
+    fn episode_started(&mut self, start: &EpisodeStart<'_>) {
+        self.inner.episode_started(start);
+    }
+
+    fn step_started(&mut self, at: &StepStart) {
+        self.inner.step_started(at);
+    }
+
+    fn acting(&mut self, at: &StepStart, level: Level) {
+        self.inner.acting(at, level);
+    }
+
+    fn step_finished(&mut self, step: &Step) {
+        self.steps.push(step.clone());
+        self.inner.step_finished(step);
+    }
+
+    fn kappa_update_started(&mut self) {
+        self.inner.kappa_update_started();
+    }
+
+    fn halt(&mut self) -> Option<String> {
+        self.inner.halt()
+    }
+}
+
+/// A permission asked at a step.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PermissionRecord {
+    /// The level asked for.
+    pub level: String,
+    /// The answer.
+    pub granted: bool,
+}
+
+/// One executed step, by name.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StepRecord {
+    /// The state.
+    pub state: String,
+    /// The action.
+    pub action: String,
+    /// The level the plan chose.
+    pub planned_level: String,
+    /// The level acted at.
+    pub level: String,
+    /// The signal, at verified and supervised levels.
+    pub signal: Option<cas_agent::feedback_log::LoggedSignal>,
+    /// The permission asked by gated exploration, if any.
+    pub permission: Option<PermissionRecord>,
+    /// C̄ of the step.
+    pub cost: f64,
+    /// The state reached.
+    pub next_state: String,
+}
+
+/// One episode of a session.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EpisodeRecord {
+    /// The episode, from 0.
+    pub episode: u32,
+    /// Every executed step.
+    pub steps: Vec<StepRecord>,
+    /// The sum of the steps' costs.
+    pub realised_cost: f64,
+    /// Whether the last step reached a goal.
+    pub reached_goal: bool,
+    /// Whether the episode hit the step cap.
+    pub truncated: bool,
+    /// Why the episode was halted, if it was.
+    pub halted: Option<String>,
+}
+
+/// κ(s, a) where it differs from κ₀.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct KappaRecord {
+    /// The state.
+    pub state: String,
+    /// The action.
+    pub action: String,
+    /// κ₀(s, a).
+    pub kappa0: Vec<String>,
+    /// κ(s, a) at the end of the session.
+    pub kappa: Vec<String>,
+}
+
+/// What a session did: its episodes, why it stopped early (if it did) and its final κ.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SessionOutcome {
+    /// The episodes run (the last one partial if halted).
+    pub episodes: Vec<EpisodeRecord>,
+    /// Why the session stopped before its last episode ended.
+    pub halted: Option<String>,
+    /// Every (s, a) whose κ differs from κ₀ at the end.
+    pub kappa: Vec<KappaRecord>,
+}
+
+/// `session.json`: the session's settings and outcome.
+#[derive(Clone, Debug, Serialize)]
+pub struct SessionFile<'a> {
+    /// The spec or domain directory.
+    pub source: &'a str,
+    /// `campus` or `av-passing`.
+    pub domain: &'a str,
+    /// The task.
+    pub task: &'a str,
+    /// The agent's seed.
+    pub seed: u64,
+    /// `operator`, `replay` or `simulated`.
+    pub human: &'a str,
+    /// The feedback log written (relative to the session directory).
+    pub feedback_log: &'a str,
+    /// Records written to it in this session.
+    pub records: usize,
+    /// The warm start, if any.
+    pub warm_start: Option<WarmStartRecord>,
+    /// The outcome.
+    #[serde(flatten)]
+    pub outcome: &'a SessionOutcome,
+}
+
+/// A warm start in `session.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct WarmStartRecord {
+    /// The log read.
+    pub log: String,
+    /// Signals fed to λ̂.
+    pub signals: usize,
+    /// Grants that widened κ.
+    pub grants: usize,
+    /// Grants of levels already allowed.
+    pub already_allowed: usize,
+    /// Refusals read (they change nothing).
+    pub refusals: usize,
+}
+
+/// Writes `session.json` into `dir` (through a temporary file, so it is whole or absent).
+///
+/// # Errors
+/// [`OperatorError::Io`] if the file cannot be written.
+pub fn write_session(dir: &Path, file: &SessionFile<'_>) -> Result<PathBuf, OperatorError> {
+    let path = dir.join("session.json");
+    let tmp = dir.join("session.json.tmp");
+    let text = serde_json::to_string_pretty(file).expect("a session serialises");
+    let io = |p: &Path| {
+        let p = p.display().to_string();
+        move |source| OperatorError::Io { path: p, source }
+    };
+    std::fs::write(&tmp, text + "\n").map_err(io(&tmp))?;
+    std::fs::rename(&tmp, &path).map_err(io(&path))?;
+    Ok(path)
+}
+
+impl From<LogError> for OperatorError {
+    fn from(e: LogError) -> OperatorError {
+        OperatorError::Log(e)
+    }
+}
+
+impl From<SpecError> for OperatorError {
+    fn from(e: SpecError) -> OperatorError {
+        OperatorError::Spec(e)
+    }
+}
+
+impl From<BundleError> for OperatorError {
+    fn from(e: BundleError) -> OperatorError {
+        OperatorError::Bundle(e)
+    }
+}

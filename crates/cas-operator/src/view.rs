@@ -1,0 +1,327 @@
+//! The operator's screen as a pure function of what the operator knows ([`Screen`]), drawn
+//! with ratatui: a title, the map (campus) or road scene (AV), the state and the agent's
+//! intention, the question and its keys, and the last answers.
+
+use std::collections::VecDeque;
+
+use cas_agent::StepStart;
+use cas_autonomy::{AutonomyProfile, Level, Levels, Mode};
+use cas_domain::{DomainModel, StateId};
+use cas_experiment::Domain;
+use cas_feedback::{FeedbackProfile, Signal};
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
+
+/// The world being drawn: the domain (for its map or road), the task's model and ℒ.
+#[derive(Clone, Copy)]
+pub struct Scene<'a> {
+    /// The domain (campus map or AV road).
+    pub domain: &'a Domain,
+    /// The task's domain model (names, features, goal).
+    pub dm: &'a DomainModel,
+    /// ℒ.
+    pub levels: &'a Levels,
+}
+
+/// A question waiting for a key.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Prompt {
+    /// The question's number in the session, from 1 (so a reader of the screen can tell one
+    /// question from the next).
+    pub number: usize,
+    /// The question.
+    pub question: String,
+    /// The keys that answer it and what each means (`q` is always added).
+    pub keys: Vec<(char, String)>,
+}
+
+/// What the operator is shown.
+#[derive(Clone, Debug, Default)]
+pub struct Screen {
+    /// The episode, from 0.
+    pub episode: u32,
+    /// The episodes of the session.
+    pub episodes: u32,
+    /// λ̂ at the episode start.
+    pub lambda: Option<FeedbackProfile>,
+    /// κ at the episode start, with the grants of this episode.
+    pub kappa: Option<AutonomyProfile>,
+    /// The current step (before exploration).
+    pub at: Option<StepStart>,
+    /// The level the step is executed at, once known.
+    pub level: Option<Level>,
+    /// The states visited in this episode.
+    pub trail: Vec<StateId>,
+    /// The last answers and events, newest last.
+    pub history: VecDeque<String>,
+    /// The question waiting for a key.
+    pub prompt: Option<Prompt>,
+}
+
+/// How many lines of history are kept.
+pub const HISTORY: usize = 6;
+
+impl Screen {
+    /// Appends a line to the history, dropping the oldest beyond [`HISTORY`].
+    pub fn note(&mut self, line: String) {
+        self.history.push_back(line);
+        while self.history.len() > HISTORY {
+            self.history.pop_front();
+        }
+    }
+}
+
+/// The map's characters: `#` blocked, `.` free, a room's letter, `+` door, `=` crosswalk, `*`
+/// visited this episode, `G` the goal, `@` the agent.
+pub fn campus_rows(scene: &Scene<'_>, screen: &Screen) -> Vec<String> {
+    let Domain::Campus(c) = scene.domain else {
+        return Vec::new();
+    };
+    let (rows, cols) = c.map_size();
+    let mut grid = vec![vec!['#'; cols]; rows];
+    for (r, line) in grid.iter_mut().enumerate() {
+        for (col, ch) in line.iter_mut().enumerate() {
+            if c.states_at(r, col).next().is_some() {
+                *ch = '.';
+            }
+        }
+    }
+    for d in c.doors() {
+        grid[d.cell.0][d.cell.1] = '+';
+    }
+    for x in c.crosswalks() {
+        grid[x.cell.0][x.cell.1] = '=';
+    }
+    for room in c.rooms() {
+        grid[room.cell.0][room.cell.1] = room.name.chars().next().unwrap_or('?');
+    }
+    let mut put = |s: StateId, ch: char| {
+        if let Some((r, col)) = c.cell_of(s) {
+            grid[r][col] = ch;
+        }
+    };
+    for &s in &screen.trail {
+        put(s, '*');
+    }
+    for g in scene.dm.goals() {
+        put(g, 'G');
+    }
+    if let Some(at) = &screen.at {
+        put(at.state, '@');
+    }
+    grid.into_iter().map(|r| r.into_iter().collect()).collect()
+}
+
+/// The lines of the left pane: the campus map (scrolled to keep the agent in `area`) or the AV
+/// road scene.
+fn world_lines(scene: &Scene<'_>, screen: &Screen, area: Rect) -> Vec<Line<'static>> {
+    match scene.domain {
+        Domain::Campus(_) => {
+            let rows = campus_rows(scene, screen);
+            let height = usize::from(area.height.saturating_sub(2)).max(1);
+            let width = usize::from(area.width.saturating_sub(2)).max(1);
+            let (ar, ac) = screen
+                .at
+                .and_then(|at| scene.domain.cell_of(at.state))
+                .map_or((0, 0), |(r, c)| (r as usize, c as usize));
+            let top = ar
+                .saturating_sub(height / 2)
+                .min(rows.len().saturating_sub(height));
+            let left = ac
+                .saturating_sub(width / 2)
+                .min(rows.first().map_or(0, String::len).saturating_sub(width));
+            rows.iter()
+                .skip(top)
+                .take(height)
+                .map(|r| {
+                    let spans: Vec<Span<'static>> = r
+                        .chars()
+                        .skip(left)
+                        .take(width)
+                        .map(|ch| match ch {
+                            '@' => Span::styled(
+                                "@",
+                                Style::default()
+                                    .fg(Color::Yellow)
+                                    .add_modifier(Modifier::BOLD),
+                            ),
+                            'G' => Span::styled(
+                                "G",
+                                Style::default()
+                                    .fg(Color::Green)
+                                    .add_modifier(Modifier::BOLD),
+                            ),
+                            '*' => Span::styled("*", Style::default().fg(Color::Cyan)),
+                            '#' => Span::styled("#", Style::default().fg(Color::DarkGray)),
+                            other => Span::raw(other.to_string()),
+                        })
+                        .collect();
+                    Line::from(spans)
+                })
+                .collect()
+        }
+        Domain::Av(av) => match &screen.at {
+            Some(at) => av
+                .scene(at.state)
+                .lines()
+                .map(|l| Line::from(l.to_string()))
+                .collect(),
+            None => vec![Line::from("(the episode has not started)")],
+        },
+    }
+}
+
+/// The width the left pane needs (with its border).
+fn world_width(scene: &Scene<'_>) -> u16 {
+    match scene.domain {
+        Domain::Campus(c) => u16::try_from(c.map_size().1 + 2).unwrap_or(u16::MAX),
+        Domain::Av(_) => 46,
+    }
+}
+
+/// The right pane: the state, its features, the agent's intention, λ̂ and κ, the question.
+fn info_lines(scene: &Scene<'_>, screen: &Screen) -> Vec<Line<'static>> {
+    let dm = scene.dm;
+    let levels = scene.levels;
+    let bold = Style::default().add_modifier(Modifier::BOLD);
+    let mut out = Vec::new();
+    let Some(at) = &screen.at else {
+        out.push(Line::from("Planning…"));
+        return out;
+    };
+    let (s, a) = (at.state, at.action);
+    out.push(Line::from(vec![
+        Span::styled("State      ", bold),
+        Span::raw(dm.state_name(s).to_string()),
+    ]));
+    let schema = dm.schema();
+    for (f, &code) in dm.feature_codes(s).iter().enumerate() {
+        let hidden = if schema.is_hidden(f) {
+            " (hidden from the agent)"
+        } else {
+            ""
+        };
+        out.push(Line::from(format!(
+            "  {}: {}{hidden}",
+            schema.names()[f],
+            schema.values(f)[usize::from(code)]
+        )));
+    }
+    out.push(Line::from(vec![
+        Span::styled("Action     ", bold),
+        Span::raw(format!(
+            "{} (planned at {})",
+            dm.action_name(a),
+            levels.name(at.planned_level)
+        )),
+    ]));
+    let level = screen.level.unwrap_or(at.planned_level);
+    if let Some(l) = screen.level {
+        out.push(Line::from(vec![
+            Span::styled("Acting at  ", bold),
+            Span::raw(format!("{} ({:?})", levels.name(l), levels.mode(l))),
+        ]));
+    }
+    if let Some(lambda) = &screen.lambda {
+        let dist = lambda.get(s, a, level);
+        let mode = levels.mode(level);
+        let text = match Signal::of_mode(mode) {
+            [] => format!("no signal at {}", levels.name(level)),
+            signals => signals
+                .iter()
+                .map(|&sig| format!("{} {:.2}", sig.symbol(), dist.prob(sig)))
+                .collect::<Vec<_>>()
+                .join("  "),
+        };
+        out.push(Line::from(vec![
+            Span::styled("λ̂          ", bold),
+            Span::raw(format!("{text}  (at {})", levels.name(level))),
+        ]));
+    }
+    if let Some(kappa) = &screen.kappa
+        && let Some(set) = kappa.get(s, a)
+    {
+        out.push(Line::from(vec![
+            Span::styled("κ(s, a)    ", bold),
+            Span::raw(levels.display_set(set)),
+        ]));
+    }
+    out.push(Line::from(""));
+    match &screen.prompt {
+        Some(p) => {
+            out.push(Line::from(Span::styled(
+                format!("Question {}: {}", p.number, p.question),
+                Style::default()
+                    .fg(Color::Yellow)
+                    .add_modifier(Modifier::BOLD),
+            )));
+            let keys: Vec<String> = p
+                .keys
+                .iter()
+                .map(|(k, what)| format!("[{k}] {what}"))
+                .chain(std::iter::once("[q] quit".to_string()))
+                .collect();
+            out.push(Line::from(keys.join("   ")));
+        }
+        None => out.push(Line::from(match levels.mode(level) {
+            Mode::Unsupervised => "The agent acts on its own.",
+            _ => "…",
+        })),
+    }
+    out
+}
+
+/// Draws the whole screen.
+pub fn render(frame: &mut Frame<'_>, scene: &Scene<'_>, screen: &Screen) {
+    let [title, body, history] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Min(8),
+        Constraint::Length(u16::try_from(HISTORY + 2).unwrap_or(8)),
+    ])
+    .areas(frame.area());
+    let step = screen
+        .at
+        .map_or_else(|| "-".to_string(), |at| (at.step + 1).to_string());
+    frame.render_widget(
+        Paragraph::new(Line::from(Span::styled(
+            format!(
+                "cas operate · {} · episode {}/{} · step {step}",
+                scene.dm.name(),
+                screen.episode + 1,
+                screen.episodes,
+            ),
+            Style::default().add_modifier(Modifier::BOLD),
+        ))),
+        title,
+    );
+    let [left, right] =
+        Layout::horizontal([Constraint::Length(world_width(scene)), Constraint::Min(30)])
+            .areas(body);
+    let world_title = match scene.domain {
+        Domain::Campus(_) => " map ",
+        Domain::Av(_) => " road ",
+    };
+    frame.render_widget(
+        Paragraph::new(world_lines(scene, screen, left))
+            .block(Block::default().borders(Borders::ALL).title(world_title)),
+        left,
+    );
+    frame.render_widget(
+        Paragraph::new(info_lines(scene, screen))
+            .wrap(Wrap { trim: false })
+            .block(Block::default().borders(Borders::ALL).title(" agent ")),
+        right,
+    );
+    let lines: Vec<Line<'static>> = screen
+        .history
+        .iter()
+        .map(|h| Line::from(h.clone()))
+        .collect();
+    frame.render_widget(
+        Paragraph::new(lines).block(Block::default().borders(Borders::ALL).title(" log ")),
+        history,
+    );
+}
