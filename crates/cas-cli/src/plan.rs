@@ -85,6 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         mode: RunMode::Plan,
         kappa: args.overrides.kappa.clone(),
         human_epsilon: args.overrides.human_epsilon,
+        feedback_log: args.overrides.feedback_log.clone(),
     };
     let mut jobs = String::new();
     let mut planned = Vec::new();

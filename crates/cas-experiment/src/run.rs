@@ -11,7 +11,7 @@ use cas_agent::metrics::{
     Competence, both, cas_states, level_optimality, mark_visited, obstacle_states, reachable_under,
 };
 use cas_agent::{Agent, AgentConfig, AgentError, AuthorsKappaUpdate, DisallowedQ, EpisodeLog};
-use cas_agent::{Exploration, GatedScope, Plan, World};
+use cas_agent::{Exploration, FeedbackLog, GatedScope, LogError, Plan, World, warm_start};
 use cas_autonomy::Level;
 use cas_domain::{ActionId, DomainModel, StateId};
 use cas_feedback::{
@@ -98,6 +98,9 @@ pub struct RunOptions {
     pub kappa: Option<String>,
     /// Override the simulated human's ε (the spec's `human_epsilon`).
     pub human_epsilon: Option<f64>,
+    /// A feedback log every trial's agent learns from first (the spec's `feedback_log`; the
+    /// path as given, relative to the working directory).
+    pub feedback_log: Option<PathBuf>,
 }
 
 impl RunOptions {
@@ -109,6 +112,12 @@ impl RunOptions {
         }
         if let Some(e) = self.human_epsilon {
             s.human_epsilon = Some(e);
+        }
+        if let Some(log) = &self.feedback_log {
+            // Relative to the working directory, whatever the spec's origin: made absolute so
+            // a spec file elsewhere does not re-anchor it.
+            let abs = std::path::absolute(log).unwrap_or_else(|_| log.clone());
+            s.feedback_log = Some(abs.display().to_string());
         }
         s
     }
@@ -195,6 +204,9 @@ pub enum RunError {
          of them (cas experiment runs each into OUT/<variant>/)"
     )]
     Sweep(String),
+    /// The warm-start feedback log could not be read or does not fit the domain.
+    #[error("feedback log: {0}")]
+    FeedbackLog(#[from] cas_agent::LogError),
     /// `--variant` of a spec without that variant.
     #[error("{0}")]
     Variant(String),
@@ -519,6 +531,8 @@ struct Shared<'a> {
     progress: Progress,
     /// Obstacle states, lifted to CAS states.
     obstacles: Vec<bool>,
+    /// The log every trial's agent is warm-started from.
+    feedback_log: Option<&'a FeedbackLog>,
 }
 
 /// What a finished trial reports to the runner.
@@ -676,8 +690,12 @@ fn run_trial(shared: &Shared<'_>, trial: u32) -> Result<TrialOutcome, RunError> 
         episode,
         message,
     };
-    let estimator = estimator(bundle, base).map_err(|e| task_err(0, e.to_string()))?;
-    let mut agent = Agent::new(bundle.kappa0(base), estimator, agent_config(spec));
+    let mut estimator = estimator(bundle, base).map_err(|e| task_err(0, e.to_string()))?;
+    let mut kappa0 = bundle.kappa0(base);
+    if let Some(log) = shared.feedback_log {
+        warm_start(log, base, levels, &mut kappa0, &mut *estimator)?;
+    }
+    let mut agent = Agent::new(kappa0, estimator, agent_config(spec));
     let mut agent_rng = seeds.rng(seeds.agent_stream);
     let mut task_rng = seeds.rng(seeds.task_stream);
     let mut human = SimulatedHuman {
@@ -851,9 +869,15 @@ pub(crate) fn default_out(name: &str, now: Utc) -> PathBuf {
 }
 
 /// The text of `config.ron`: the resolved spec with `domain: "inputs/domain"`.
+/// Where a run keeps its copy of the warm-start feedback log, relative to the run directory.
+pub const FEEDBACK_LOG_INPUT: &str = "inputs/feedback-log.jsonl";
+
 fn config_text(spec: &ExperimentSpec) -> String {
     let mut config = spec.clone();
     config.domain = "inputs/domain".into();
+    if config.feedback_log.is_some() {
+        config.feedback_log = Some(FEEDBACK_LOG_INPUT.into());
+    }
     format!(
         "// The resolved experiment spec of this run (defaults filled, overrides applied).\n\
          // Its domain is the verbatim copy in inputs/domain/: `cas experiment \
@@ -914,6 +938,8 @@ fn spec_error(loaded: &LoadedSpec, message: String) -> RunError {
 struct Prepared {
     spec: ExperimentSpec,
     bundle: DomainBundle,
+    /// The warm-start log, checked against the domain, with its verbatim text.
+    feedback_log: Option<(FeedbackLog, String)>,
     run_dir: PathBuf,
     started: Utc,
 }
@@ -947,6 +973,20 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         (mode, None) => return Err(RunError::NeedsOut(mode.flag())),
     };
     let bundle = loaded.load_domain_for(&spec)?;
+    // The log is checked before anything is written, so a bad one leaves no directory.
+    let feedback_log = match loaded.feedback_log_path(&spec) {
+        Some(path) => {
+            let name = path.display().to_string();
+            let text = fs::read_to_string(&path).map_err(|source| LogError::Io {
+                path: name.clone(),
+                source,
+            })?;
+            let log = FeedbackLog::parse(&name, &text)?;
+            log.resolve(bundle.base_model(), bundle.levels())?;
+            Some((log, text))
+        }
+        None => None,
+    };
     let run_dir = out.unwrap_or_else(|| default_out(&spec.name, started));
     let wanted = config_text(&spec);
     let config_path = run_dir.join("config.ron");
@@ -989,11 +1029,15 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         for (name, text) in &bundle.sources {
             rundir::copy_input(&inputs.join("domain"), name, text)?;
         }
+        if let Some((_, text)) = &feedback_log {
+            write_atomic(&run_dir.join(FEEDBACK_LOG_INPUT), text.as_bytes())?;
+        }
         write_atomic(&config_path, wanted.as_bytes())?;
     }
     Ok(Prepared {
         spec,
         bundle,
+        feedback_log,
         run_dir,
         started,
     })
@@ -1143,6 +1187,7 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
         competence: CompetenceCache::default(),
         progress: Progress::new(options.progress, todo.len() as u32, spec.episodes),
         obstacles: cas_states(&obstacle_states(dm, &bundle.kappa), n_levels),
+        feedback_log: prepared.feedback_log.as_ref().map(|(log, _)| log),
     };
     let what = match options.mode {
         RunMode::OnlyTrial(k) => format!("trial {k} of {}", spec.trials),

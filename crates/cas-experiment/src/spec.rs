@@ -75,6 +75,11 @@ pub struct ExperimentSpec {
     pub quick: QuickSpec,
     /// Which of the paper's reported numbers `summary.md` prints beside the run's.
     pub paper: PaperSpec,
+    /// A feedback log (JSON lines, `docs/operator.md`) that every trial's agent learns from
+    /// before its first episode: its signals into λ̂, its grants into κ₀. Relative to the spec
+    /// file (a bundled spec: to the working directory); a run copies it into `inputs/`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub feedback_log: Option<String>,
     /// A parameter sweep: when not empty, the spec is not run as it is but once per variant,
     /// each its own run directory `OUT/<variant>/` (see [`ExperimentSpec::variant`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -411,6 +416,18 @@ impl LoadedSpec {
             spec,
             origin: self.origin.clone(),
             text: self.text.clone(),
+        })
+    }
+
+    /// Where `spec`'s `feedback_log` is on disk: relative to the spec file, or to the working
+    /// directory for a bundled spec; `None` without a log.
+    pub fn feedback_log_path(&self, spec: &ExperimentSpec) -> Option<PathBuf> {
+        let log = Path::new(spec.feedback_log.as_deref()?);
+        Some(match &self.origin {
+            SpecOrigin::File(path) if log.is_relative() => {
+                path.parent().unwrap_or(Path::new(".")).join(log)
+            }
+            _ => log.to_path_buf(),
         })
     }
 

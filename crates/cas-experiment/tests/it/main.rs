@@ -4,6 +4,7 @@
 mod bundle;
 mod runs;
 mod sweep;
+mod warm;
 
 use std::path::{Path, PathBuf};
 
