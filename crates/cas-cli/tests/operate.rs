@@ -120,22 +120,25 @@ fn session(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap()
 }
 
-/// Answers every question by the script: disapprove every third verified question, refuse
-/// every second permission, otherwise the first key (approve, let it run, grant, take over).
+/// Answers every question by the script: disapprove every second verified question, refuse
+/// every second permission question, otherwise the first key (approve, let it run, grant, take over).
 /// Returns the keys sent, in order.
 fn operate(tui: &mut Tui) -> Vec<char> {
     let mut sent = Vec::new();
+    let (mut verified, mut permissions) = (0, 0);
     for n in 1.. {
         if !tui.wait_for(&format!("Question {n}:")) {
             break;
         }
         let screen = tui.contents();
         let key = if screen.contains("[a] approve ⊕") {
-            if n % 3 == 0 { 'd' } else { 'a' }
+            verified += 1;
+            if verified % 2 == 0 { 'd' } else { 'a' }
         } else if screen.contains("[l] let it run ∅") {
             'l'
         } else if screen.contains("[y] grant") {
-            if n % 2 == 0 { 'n' } else { 'y' }
+            permissions += 1;
+            if permissions % 2 == 0 { 'n' } else { 'y' }
         } else if screen.contains("[t] take over") {
             't'
         } else {
@@ -191,7 +194,12 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
     // answers to the agent and are not logged.
     let log = read_log(&out);
     let answers: Vec<char> = sent.iter().copied().filter(|&k| k != 't').collect();
-    assert!(answers.len() >= 4, "{sent:?}");
+    // The script reached every kind of question: permissions granted and refused, approvals
+    // and disapprovals at verified levels, and (after a disapproval left only the manual
+    // level) a take-over.
+    for key in ['y', 'n', 'a', 'd', 't'] {
+        assert!(sent.contains(&key), "no {key:?} in {sent:?}");
+    }
     assert_eq!(log.len(), answers.len());
     for (record, key) in log.iter().zip(&answers) {
         assert_eq!(record["human"], "operator");
