@@ -149,3 +149,98 @@ fn unknown_subcommands_and_flags() {
         fails_cleanly(p, args);
     }
 }
+
+#[test]
+fn operate_on_garbage() {
+    let t = garbage();
+    let p = t.path();
+    let sim = ["--simulated", "--out"];
+    for args in [
+        &["operate", "dom", sim[0], sim[1], "o1"][..],
+        &["operate", "emptydir", sim[0], sim[1], "o2"],
+        &["operate", "spec.ron", sim[0], sim[1], "o3"],
+        &["operate", "no-such-experiment", sim[0], sim[1], "o4"],
+        &[
+            "operate",
+            "campus-single",
+            "--start",
+            "zz",
+            sim[0],
+            sim[1],
+            "o5",
+        ],
+        &[
+            "operate",
+            "campus-single",
+            "--location",
+            "x",
+            sim[0],
+            sim[1],
+            "o6",
+        ],
+        &[
+            "operate",
+            "campus-single",
+            "--max-steps",
+            "0",
+            sim[0],
+            sim[1],
+            "o7",
+        ],
+        &[
+            "operate",
+            "campus-single",
+            "--feedback-log",
+            "g.tra",
+            sim[0],
+            sim[1],
+            "o8",
+        ],
+        &[
+            "operate",
+            "campus-single",
+            "--feedback-log",
+            "missing.jsonl",
+            sim[0],
+            sim[1],
+            "o9",
+        ],
+        &[
+            "operate",
+            "campus-single",
+            "--replay",
+            "bin.tra",
+            "--out",
+            "o10",
+        ],
+        &[
+            "operate",
+            "campus-single",
+            "--replay",
+            "g.tra",
+            "--simulated",
+        ],
+        &["operate", "campus-single", "--fallback", "stop"],
+        &["operate", "campus-single", "--out", "o11"],
+        &["operate"],
+    ] {
+        fails_cleanly(p, args);
+    }
+    // A garbage log is reported by file and line.
+    let stderr = fails_cleanly(
+        p,
+        &[
+            "operate",
+            "campus-single",
+            "--feedback-log",
+            "g.tra",
+            sim[0],
+            sim[1],
+            "o12",
+        ],
+    );
+    assert!(
+        stderr.starts_with("error: g.tra:1: not a feedback record: "),
+        "{stderr}"
+    );
+}
