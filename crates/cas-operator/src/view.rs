@@ -230,15 +230,17 @@ fn info_lines(scene: &Scene<'_>, screen: &Screen) -> Vec<Line<'static>> {
         let mode = levels.mode(level);
         let text = match Signal::of_mode(mode) {
             [] => format!("no signal at {}", levels.name(level)),
-            signals => signals
-                .iter()
-                .map(|&sig| format!("{} {:.2}", sig.symbol(), dist.prob(sig)))
-                .collect::<Vec<_>>()
-                .join("  "),
+            signals => {
+                let probs: Vec<String> = signals
+                    .iter()
+                    .map(|&sig| format!("{} {:.2}", sig.symbol(), dist.prob(sig)))
+                    .collect();
+                format!("{}  (at {})", probs.join("  "), levels.name(level))
+            }
         };
         out.push(Line::from(vec![
             Span::styled("λ̂          ", bold),
-            Span::raw(format!("{text}  (at {})", levels.name(level))),
+            Span::raw(text),
         ]));
     }
     if let Some(kappa) = &screen.kappa
