@@ -214,7 +214,7 @@ pub(crate) fn zero_cost_mecs(m: &SparseSsp, q: &Qualitative) -> Option<Mecs> {
 }
 
 /// Strongly connected components (iterative Tarjan); nodes without edges get their own id.
-fn tarjan(n: usize, start: &[usize], adj: &[u32]) -> Vec<u32> {
+pub(crate) fn tarjan(n: usize, start: &[usize], adj: &[u32]) -> Vec<u32> {
     let mut index = vec![NONE; n];
     let mut low = vec![0u32; n];
     let mut on_stack = vec![false; n];

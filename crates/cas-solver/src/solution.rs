@@ -27,6 +27,10 @@ pub struct Stats {
     pub evaluation_sweeps: u64,
     /// Whether the warm-start values were proven to be a lower (resp. upper) bound and used.
     pub warm_bounds: (bool, bool),
+    /// Rounds of certified policy iteration from the warm-start policy that interval iteration
+    /// tried before sweeping (0 if it had no policy hint). When they reached the precision,
+    /// `iterations` counts them instead of sweeps.
+    pub warm_policy_rounds: u64,
 }
 
 /// A solved SSP.

@@ -6,7 +6,7 @@ use std::sync::{Mutex, TryLockError};
 
 use cas_ssp::StateId;
 
-use crate::methods::{self, Outcome};
+use crate::methods::{self, Outcome, WarmPolicy};
 use crate::model::SparseSsp;
 use crate::qual::{self, NONE, Qualitative};
 use crate::solution::Stats;
@@ -29,6 +29,20 @@ pub fn solve(m: &SparseSsp, cfg: &SolverConfig) -> Result<Solution, SolveError> 
 /// Runs on the current rayon pool (install a pool to choose the thread count); the result is
 /// bit-identical for any number of threads.
 pub fn solve_warm(
+    m: &SparseSsp,
+    cfg: &SolverConfig,
+    warm: &WarmStart<'_>,
+) -> Result<Solution, SolveError> {
+    // Called from outside the pool, every parallel loop would be injected into it and waited
+    // for; moving the whole solve onto a worker once makes that one round trip (it matters on
+    // small models such as a CAS, whose loops are mostly a single chunk).
+    if rayon::current_thread_index().is_none() {
+        return rayon::scope(|_| solve_in_pool(m, cfg, warm));
+    }
+    solve_in_pool(m, cfg, warm)
+}
+
+fn solve_in_pool(
     m: &SparseSsp,
     cfg: &SolverConfig,
     warm: &WarmStart<'_>,
@@ -123,7 +137,7 @@ pub fn solve_warm(
                         let r = m.find_row(s, p[s.index()]?)?;
                         (row_work[r] != NONE).then_some(row_work[r])
                     })
-                    .unwrap_or(w.attractor[c])
+                    .unwrap_or_else(|| w.attractor()[c])
             })
             .collect()
     });
@@ -190,7 +204,7 @@ fn run(
 ) -> Result<Outcome, SolveError> {
     let proper_start = |stats: &mut Stats| {
         let _ = stats;
-        let mut pol = warm_pol.clone().unwrap_or_else(|| w.attractor.clone());
+        let mut pol = warm_pol.clone().unwrap_or_else(|| w.attractor().to_vec());
         match &warm_v {
             Some(v) => methods::repair(w, &mut pol, |r| methods::q_of(w, r, v)),
             None => methods::repair(w, &mut pol, |r| w.csr.cost[r]),
@@ -208,6 +222,39 @@ fn run(
     let cap = cfg.max_iterations.min(1_000_000);
     match cfg.method {
         Method::IntervalIteration => {
+            // With a policy hint (a re-solve), first try to finish by certified policy
+            // iteration: a previous plan is usually optimal or nearly so after a small change,
+            // and evaluating it costs about one pass over its rows.
+            let mut from_warm = None;
+            if let Some(p) = &warm_pol {
+                let v0 = warm_v.clone().unwrap_or_else(|| vec![0.0; w.n()]);
+                // The evaluation detects an improper policy itself; repairing costs a pass
+                // and is rarely needed, so it is done only then.
+                let mut tried = methods::warm_policy(w, cfg, p.clone(), v0.clone());
+                if matches!(tried, WarmPolicy::Improper) {
+                    let mut pol = p.clone();
+                    methods::repair(w, &mut pol, |r| methods::q_of(w, r, &v0));
+                    tried = methods::warm_policy(w, cfg, pol, v0);
+                }
+                match tried {
+                    WarmPolicy::Done(o) => {
+                        stats.warm_policy_rounds = o.iterations;
+                        return Ok(o);
+                    }
+                    WarmPolicy::Bounds(l, u, rounds) => {
+                        stats.warm_policy_rounds = rounds;
+                        from_warm = Some((l, u));
+                    }
+                    WarmPolicy::Failed | WarmPolicy::Improper => {}
+                }
+            }
+            if let Some((l, u)) = from_warm {
+                let (sp, sweeps) =
+                    sp_lower.get_or_insert_with(|| methods::shortest_path_lower(w, 64));
+                stats.bound_sweeps += *sweeps;
+                let lower: Vec<f64> = l.iter().zip(sp.iter()).map(|(&a, &b)| a.max(b)).collect();
+                return Ok(methods::interval(w, cfg, &lower, &u));
+            }
             let pol = proper_start(stats);
             let Some((mut upper, sweeps)) = methods::policy_upper(w, &pol, cap) else {
                 return Ok(no_bound(cap));
@@ -258,8 +305,8 @@ fn run(
                 // LU evaluations from it. A short Gauss–Seidel run from the sound upper bound
                 // (to a residual of 1e-3·max V) gives a greedy policy that PI finishes in a
                 // few evaluations.
-                let mut pol = w.attractor.clone();
-                if let Some((u, sweeps)) = methods::policy_upper(w, &w.attractor, cap) {
+                let mut pol = w.attractor().to_vec();
+                if let Some((u, sweeps)) = methods::policy_upper(w, w.attractor(), cap) {
                     stats.bound_sweeps += sweeps;
                     let (v, sweeps) = methods::rough_values(w, u, 1e-3, cap.min(10_000));
                     stats.bound_sweeps += sweeps;

@@ -468,9 +468,20 @@ fn warm_re_solve_after_refill_matches_cold() {
             sol.precision_bound
         );
     }
-    // Slip went up, so the old values are a proven lower bound on the new ones.
-    let ii = solve_warm(&m, &SolverConfig::default(), &warm).unwrap();
+    // Slip went up, so the old values are a proven lower bound on the new ones (without a
+    // policy hint, interval iteration sweeps from the warm values).
+    let values_only = WarmStart {
+        values: Some(&first.values),
+        policy: None,
+    };
+    let ii = solve_warm(&m, &SolverConfig::default(), &values_only).unwrap();
     assert!(ii.stats.warm_bounds.0, "{:?}", ii.stats);
+    assert_eq!(ii.stats.warm_policy_rounds, 0);
+    // With the policy hint it finishes by certified policy iteration instead, from the old
+    // policy, which is still optimal.
+    let ii = solve_warm(&m, &SolverConfig::default(), &warm).unwrap();
+    assert_eq!(ii.stats.warm_policy_rounds, ii.iterations, "{:?}", ii.stats);
+    assert!(ii.precision_bound <= 1e-6);
     let pi = solve_warm(&m, &cfg(Method::PolicyIteration, 1e-9), &warm).unwrap();
     assert!(
         pi.iterations < cold.iterations,
@@ -927,5 +938,121 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Interval iteration from a policy hint (certified policy iteration first): from the
+    /// previous optimal policy after a perturbation, and from an arbitrary (possibly improper)
+    /// policy, the values are within the proven bound of the exact ones, the bound meets the
+    /// precision, the policy is greedy, and 1 and 2 threads give the same bits.
+    #[test]
+    fn interval_iteration_from_a_policy_hint_is_certified_greedy_and_thread_independent(
+        n in 4usize..150, a in 1usize..4, b in 1usize..5, seed in any::<u64>(),
+        eps in 0.0f64..0.05, picks in proptest::collection::vec(0usize..4, 150)
+    ) {
+        let model = RandomMdp::generate(n, a, b, seed);
+        let mut m = SparseSsp::compile(&model).unwrap();
+        let c = SolverConfig { unreachable: Unreachable::Infinite, ..cfg(Method::IntervalIteration, 1e-8) };
+        let first = solve(&m, &c).unwrap();
+        m.refill(&Perturbed { inner: &model, eps, cost: 1.0 }).unwrap();
+        let exact = solve(&m, &SolverConfig { unreachable: Unreachable::Infinite, ..cfg(Method::PolicyIteration, 1e-11) }).unwrap();
+        // Any offered action per state, whether or not it is proper.
+        let arbitrary: Vec<Option<ActionId>> = (0..n)
+            .map(|s| {
+                let rows = m.rows(StateId::new(s));
+                (!rows.is_empty()).then(|| m.row_action(rows.start + picks[s] % rows.len()))
+            })
+            .collect();
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        for (values, policy) in [(Some(&first.values[..]), &first.policy), (None, &arbitrary)] {
+            let warm = WarmStart { values, policy: Some(policy) };
+            let x = one.install(|| solve_warm(&m, &c, &warm)).unwrap();
+            let y = two.install(|| solve_warm(&m, &c, &warm)).unwrap();
+            assert_same(&x, &y, "1 vs 2 threads");
+            prop_assert!(x.precision_bound <= 1e-8, "{:?}", x.stats);
+            for (s, (v, e)) in x.values.iter().zip(&exact.values).enumerate() {
+                if e.is_finite() {
+                    prop_assert!((v - e).abs() <= x.precision_bound + 1e-10 * e.max(1.0),
+                        "s{}: {} vs {} (bound {})", s, v, e, x.precision_bound);
+                } else {
+                    prop_assert_eq!(*v, f64::INFINITY);
+                }
+            }
+            prop_assert!(residual(&m, &x.values) <= 2.0 * x.precision_bound + 1e-9);
+            assert_greedy(&m, &x);
+        }
+    }
+}
+
+#[test]
+fn a_warm_policy_hint_on_a_grid_finishes_by_certified_policy_iteration() {
+    // Slip makes the policy graph one large cycle-rich component, evaluated by Gauss–Seidel
+    // inside it; the campus-like acyclic case is evaluated in one ordered pass.
+    let grid = GridWorld {
+        width: 25,
+        height: 25,
+        slip: 0.1,
+    };
+    let mut m = SparseSsp::compile(&grid).unwrap();
+    let first = solve(&m, &SolverConfig::default()).unwrap();
+    let next = GridWorld {
+        slip: 0.101,
+        ..grid
+    };
+    m.refill(&next).unwrap();
+    let warm = WarmStart {
+        values: Some(&first.values),
+        policy: Some(&first.policy),
+    };
+    let sol = solve_warm(&m, &SolverConfig::default(), &warm).unwrap();
+    assert!(sol.stats.warm_policy_rounds >= 1, "{:?}", sol.stats);
+    assert_eq!(sol.iterations, sol.stats.warm_policy_rounds);
+    assert!(sol.precision_bound <= 1e-6);
+    let exact = solve(
+        &SparseSsp::compile(&next).unwrap(),
+        &cfg(Method::PolicyIteration, 1e-11),
+    )
+    .unwrap();
+    let err = (sol.values.iter().zip(&exact.values))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        err <= sol.precision_bound,
+        "{err} > {}",
+        sol.precision_bound
+    );
+    assert_greedy(&m, &sol);
+    // A deterministic chain (acyclic policy graph) is evaluated exactly in one pass.
+    let chain = Table {
+        rows: vec![
+            vec![(0, 1.0, vec![(1, 1.0)]), (1, 5.0, vec![(3, 1.0)])],
+            vec![(0, 2.0, vec![(1, 0.5), (2, 0.5)])],
+            vec![(0, 3.0, vec![(3, 1.0)])],
+            vec![],
+        ],
+        goals: vec![3],
+        s0: 0,
+    };
+    let m = SparseSsp::compile(&chain).unwrap();
+    // V(2) = 3, V(1) = (2 + 0.5·3)/0.5 = 7, V(0) = min(1 + 7, 5) = 5. From the optimal
+    // policy one round; from the worse first action one improvement, then stable.
+    for (start, rounds) in [(a(1), 1), (a(0), 2)] {
+        let sol = solve_warm(
+            &m,
+            &SolverConfig::default(),
+            &WarmStart {
+                values: None,
+                policy: Some(&[start, a(0), a(0), None]),
+            },
+        )
+        .unwrap();
+        assert_eq!(sol.values, vec![5.0, 7.0, 3.0, 0.0]);
+        assert_eq!(sol.policy, vec![a(1), a(0), a(0), None]);
+        assert_eq!(sol.stats.warm_policy_rounds, rounds);
+        assert!(sol.precision_bound <= 1e-10);
     }
 }

@@ -3,9 +3,18 @@
 //! dropped (V(goal) = 0), states renumbered in backward-from-goal BFS order so that one
 //! Gauss–Seidel sweep carries information from the goal outward.
 
+use std::sync::OnceLock;
+
 use crate::kernel::{Blocks, Csr};
 use crate::model::SparseSsp;
 use crate::qual::{Mecs, NONE, Qualitative};
+
+#[derive(Clone)]
+struct Gather {
+    src: Vec<u32>,
+    goal_start: Vec<u32>,
+    goal_src: Vec<u32>,
+}
 
 #[derive(Clone)]
 pub(crate) struct Work {
@@ -22,7 +31,12 @@ pub(crate) struct Work {
     pub member_start: Vec<usize>,
     pub members: Vec<u32>,
     /// A proper policy: per class, a row with positive probability of reaching a lower layer.
-    pub attractor: Vec<u32>,
+    /// Computed on first use after a build or refill (a warm re-solve rarely needs it).
+    attractor: OnceLock<Vec<u32>>,
+    /// Without collapsed components: per work entry, its compiled entry, and per work row the
+    /// compiled entries whose mass goes to the goal (`goal_src[goal_start[k]..goal_start[k +
+    /// 1]]`), so a refill is a gather.
+    gather: Option<Gather>,
     /// The Gauss–Seidel partition.
     pub blocks: Blocks,
     /// Per compiled row: internal to a collapsed zero-cost end component.
@@ -114,6 +128,11 @@ impl Work {
         let mut row_orig = Vec::new();
         let mut goal_mass = Vec::new();
         let mut scratch: Vec<(u32, f64)> = Vec::new();
+        let mut gather = mecs.is_none().then(|| Gather {
+            src: Vec::new(),
+            goal_start: vec![0],
+            goal_src: Vec::new(),
+        });
         for c in 0..n {
             for &s in &members[member_start[c]..member_start[c + 1]] {
                 for r in m.rows(cas_ssp::StateId::new(s as usize)) {
@@ -122,17 +141,22 @@ impl Work {
                     }
                     let nz = m.nz(r);
                     let mut gm = 0.0;
-                    if mecs.is_none() {
+                    if let Some(g) = gather.as_mut() {
                         // Classes are single states: entries stay sorted, no coalescing.
-                        for (&t, &p) in m.csr.col[nz.clone()].iter().zip(&m.csr.prob[nz]) {
+                        for (i, (&t, &p)) in
+                            (nz.clone()).zip(m.csr.col[nz.clone()].iter().zip(&m.csr.prob[nz]))
+                        {
                             let k = class_of[t as usize];
                             if k == NONE {
                                 gm += p;
+                                g.goal_src.push(i as u32);
                             } else {
                                 csr.col.push(k);
                                 csr.prob.push(p);
+                                g.src.push(i as u32);
                             }
                         }
+                        g.goal_start.push(g.goal_src.len() as u32);
                     } else {
                         scratch.clear();
                         for (&t, &p) in m.csr.col[nz.clone()].iter().zip(&m.csr.prob[nz]) {
@@ -164,7 +188,6 @@ impl Work {
             }
             csr.state_row.push(csr.cost.len());
         }
-        let attractor = attractor(&csr, &goal_mass, &layer);
         let k = if blocks == 0 {
             (csr.col.len() / 250_000).clamp(1, 16)
         } else {
@@ -178,7 +201,8 @@ impl Work {
             class_of,
             member_start,
             members,
-            attractor,
+            attractor: OnceLock::new(),
+            gather,
             blocks,
             internal: mecs.map(|mc| mc.internal.clone()),
             collapsed: q.order.len() - n,
@@ -187,10 +211,25 @@ impl Work {
     }
 
     /// Replaces the numbers (probabilities, costs, goal masses) with those of `m`, which must
-    /// have the sparsity pattern this was built from, and recomputes the attractor policy.
+    /// have the sparsity pattern this was built from; the attractor policy is recomputed on use.
     /// The result is bit-identical to [`Work::build`] on `m` with the same structure: entries
     /// are visited and coalesced in the same order.
     pub fn refill(&mut self, m: &SparseSsp) {
+        self.attractor = OnceLock::new();
+        if let Some(g) = &self.gather {
+            for (x, &i) in self.csr.prob.iter_mut().zip(&g.src) {
+                *x = m.csr.prob[i as usize];
+            }
+            for (k, &r) in self.row_orig.iter().enumerate() {
+                let mut gm = 0.0;
+                for &i in &g.goal_src[g.goal_start[k] as usize..g.goal_start[k + 1] as usize] {
+                    gm += m.csr.prob[i as usize];
+                }
+                self.goal_mass[k] = gm;
+                self.csr.cost[k] = m.csr.cost[r as usize];
+            }
+            return;
+        }
         let coalesce = self.internal.is_some();
         let mut scratch: Vec<(u32, f64)> = Vec::new();
         let csr = &mut self.csr;
@@ -235,7 +274,12 @@ impl Work {
             csr.cost[k] = m.csr.cost[r];
             self.goal_mass[k] = gm;
         }
-        self.attractor = attractor(&self.csr, &self.goal_mass, &self.layer);
+    }
+
+    /// The attractor policy (see [`attractor`]) of the current numbers.
+    pub fn attractor(&self) -> &[u32] {
+        self.attractor
+            .get_or_init(|| attractor(&self.csr, &self.goal_mass, &self.layer))
     }
 
     /// Maps a policy over classes (work rows) to compiled rows per compiled state. Members of a
