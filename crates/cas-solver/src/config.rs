@@ -199,8 +199,11 @@ pub struct WarmStart<'a> {
     /// an upper bound (B·v ≤ v).
     pub values: Option<&'a [f64]>,
     /// An action per state (as in `Solution::policy`). Policy iteration starts from it
-    /// (repairing it where it is improper or invalid); interval iteration evaluates it for its
-    /// upper bound.
+    /// (repairing it where it is improper or invalid). Interval iteration first runs certified
+    /// policy iteration from it (evaluation in the topological order of the policy graph,
+    /// then an a-posteriori proof of the bound) and returns that if the proven bound meets
+    /// the precision; otherwise it sweeps from the bounds proven on the way, or, if none
+    /// were, evaluates the hint for its upper bound.
     pub policy: Option<&'a [Option<ActionId>]>,
 }
 

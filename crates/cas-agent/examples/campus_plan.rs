@@ -1,0 +1,119 @@
+//! One plan of the bundled campus CAS in isolation, repeated for stable timings on a shared
+//! machine: cold solves (a never-solved clone) and warm solves right after a refill with the
+//! other λ (0.5 ↔ 0.6), from the previous solution, as an episode start does.
+//!
+//! `cargo run --release -p cas-agent --example campus_plan [reps] [method] [precision]`
+//! (defaults 200, interval-iteration, 1e-6). Prints the minimum and median of each, in ms, and
+//! the largest difference between warm and cold values against the proven bounds. Nothing here
+//! is a test.
+
+use std::time::Instant;
+
+use cas_autonomy::{KappaRules, LevelsConfig};
+use cas_campus::{Campus, bundled};
+use cas_compose::{Cas, CasConfig, CasParts};
+use cas_domain::SourceFile;
+use cas_feedback::{FeedbackConfig, FeedbackProfile};
+use cas_solver::{Method, Solution, SolverConfig, SparseSsp, WarmStart, solve, solve_warm};
+
+fn stats(mut ms: Vec<f64>) -> (f64, f64) {
+    ms.sort_by(f64::total_cmp);
+    (ms[0], ms[ms.len() / 2])
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let reps: usize = args
+        .next()
+        .map_or(200, |a| a.parse().expect("reps: a number"));
+    let method: Method = args
+        .next()
+        .map_or(Method::IntervalIteration, |a| a.parse().expect("method"));
+    let precision: f64 = args
+        .next()
+        .map_or(1e-6, |a| a.parse().expect("precision: a number"));
+    let campus = Campus::bundled().unwrap();
+    let dm = campus.model().clone();
+    let levels = LevelsConfig::load(&SourceFile::new("levels.ron", bundled::LEVELS)).unwrap();
+    let l = &levels.levels;
+    let rules = KappaRules::load(&SourceFile::new("kappa.ron", bundled::KAPPA), &dm, l).unwrap();
+    let feedback =
+        FeedbackConfig::load(&SourceFile::new("feedback.ron", bundled::FEEDBACK), &dm, l).unwrap();
+    let cas_config = CasConfig::load(&SourceFile::new("cas.ron", bundled::CAS), l).unwrap();
+    let kappa = rules.profile(&dm, l);
+    let lambda_a = FeedbackProfile::from_fn(&dm, l, |_, _, _| 0.5).unwrap();
+    let lambda_b = FeedbackProfile::from_fn(&dm, l, |_, _, _| 0.6).unwrap();
+    let parts = |lambda| CasParts {
+        domain: &dm,
+        levels: l,
+        kappa: &kappa,
+        autonomy_cost: &levels.autonomy_cost,
+        feedback: lambda,
+        human_cost: &feedback.human_cost,
+        human_transition: &feedback.human_transition,
+        config: &cas_config,
+    };
+    let cas = [
+        Cas::new(parts(&lambda_a)).unwrap(),
+        Cas::new(parts(&lambda_b)).unwrap(),
+    ];
+    let solver = SolverConfig::new(method, precision);
+    let mut model = SparseSsp::compile(&cas[0]).unwrap();
+    // The exact solutions of both models, for the error check.
+    let exact: Vec<Solution> = cas
+        .iter()
+        .map(|c| {
+            let m = SparseSsp::compile(c).unwrap();
+            solve(&m, &SolverConfig::new(Method::PolicyIteration, 1e-12)).unwrap()
+        })
+        .collect();
+    let mut cold_ms = Vec::new();
+    let mut cold = [None, None];
+    for i in 0..reps {
+        model.refill(&cas[i % 2]).unwrap();
+        let fresh = model.clone();
+        let t = Instant::now();
+        let sol = solve(&fresh, &solver).unwrap();
+        cold_ms.push(1e3 * t.elapsed().as_secs_f64());
+        cold[i % 2] = Some(sol);
+    }
+    let cold: Vec<Solution> = cold.into_iter().map(Option::unwrap).collect();
+    let mut warm_ms = Vec::new();
+    let (mut iters, mut worst, mut worst_bound) = (0, 0.0f64, 0.0f64);
+    let mut prev = cold[0].clone();
+    model.refill(&cas[0]).unwrap();
+    solve(&model, &solver).unwrap();
+    for i in 1..=reps {
+        let k = i % 2;
+        model.refill(&cas[k]).unwrap();
+        let warm = WarmStart {
+            values: Some(&prev.values),
+            policy: Some(&prev.policy),
+        };
+        let t = Instant::now();
+        let sol = solve_warm(&model, &solver, &warm).unwrap();
+        warm_ms.push(1e3 * t.elapsed().as_secs_f64());
+        iters = sol.iterations;
+        let err = (sol.values.iter().zip(&exact[k].values))
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        worst = worst.max(err);
+        worst_bound = worst_bound.max(sol.precision_bound);
+        assert!(
+            err <= sol.precision_bound + 1e-9,
+            "warm error {err} above its bound {}",
+            sol.precision_bound
+        );
+        prev = sol;
+    }
+    let (cmin, cmed) = stats(cold_ms);
+    let (wmin, wmed) = stats(warm_ms);
+    println!(
+        "{method} {precision:e}: CAS {} states, {} rows, {reps} reps; cold min {cmin:.3} ms, \
+         median {cmed:.3} ms ({} iterations); warm min {wmin:.3} ms, median {wmed:.3} ms \
+         ({iters} iterations); warm error ≤ {worst:.2e}, proven bounds ≤ {worst_bound:.2e}",
+        model.n_states(),
+        model.n_choices(),
+        cold[0].iterations,
+    );
+}
