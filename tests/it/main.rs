@@ -3,5 +3,6 @@ mod architecture;
 mod compose;
 mod corpus;
 mod explicit;
+mod fuzz_corpus;
 mod ron_files;
 mod solver;

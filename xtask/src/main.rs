@@ -5,6 +5,7 @@
 
 mod bench_peers;
 mod experiment;
+mod scale_campus;
 mod test;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +24,8 @@ enum Command {
     BenchPeers(bench_peers::Args),
     /// Build the release `cas` and run `cas experiment NAME ARGS…` from the workspace root.
     Experiment(experiment::Args),
+    /// Write the bundled campus domain tiled to N times the cells (docs/reliability.md).
+    ScaleCampus(scale_campus::Args),
     /// Run every test: doctests, then unit and integration tests (nextest where installed).
     Test {
         /// Extra arguments for the test runner (after `--`).
@@ -38,6 +41,7 @@ fn main() -> anyhow::Result<()> {
             0 => Ok(()),
             code => std::process::exit(code),
         },
+        Command::ScaleCampus(args) => scale_campus::run(args),
         Command::Test { extra } => test::run(&extra),
     }
 }

@@ -85,6 +85,25 @@ impl SourceFile {
         }
     }
 
+    /// An error about the file's value as a whole, located at its first character of code
+    /// (after leading blanks and comments; line 1, column 1 for a file without code).
+    pub fn error_at_start(&self, message: impl Into<String>) -> FileError {
+        let (code, _) = scan(&self.text);
+        let at = self
+            .text
+            .char_indices()
+            .find(|&(k, c)| code[k] && !c.is_whitespace())
+            .map_or(0, |(k, _)| k);
+        let before = &self.text[..at];
+        let line_start = before.rfind('\n').map_or(0, |k| k + 1);
+        FileError {
+            file: self.name.clone(),
+            line: before.matches('\n').count() + 1,
+            column: before[line_start..].chars().count() + 1,
+            message: message.into(),
+        }
+    }
+
     /// An error about the file as a whole (no position).
     pub fn error(&self, message: impl Into<String>) -> FileError {
         FileError {
@@ -96,25 +115,117 @@ impl SourceFile {
     }
 
     /// The 1-based (line, column) of the `occurrence`-th appearance of `needle`, skipping
-    /// `//` comments.
+    /// `//` and `/* */` comments (but not `//` inside a string).
+    ///
+    /// A quoted needle (`"name"`, as the loaders search for names) that does not appear verbatim
+    /// is also matched against the decoded value of every string literal, so a name written
+    /// with escapes or spread over lines is still found.
     pub fn locate(&self, needle: &str, occurrence: usize) -> Option<(usize, usize)> {
         if needle.is_empty() {
             return None;
         }
-        let mut seen = 0;
-        for (i, line) in self.text.lines().enumerate() {
-            let code = line.split("//").next().unwrap_or("");
-            let mut from = 0;
-            while let Some(k) = code[from..].find(needle) {
-                if seen == occurrence {
-                    return Some((i + 1, code[..from + k].chars().count() + 1));
-                }
-                seen += 1;
-                from += k + needle.len();
+        let (code, literals) = scan(&self.text);
+        let verbatim = self
+            .text
+            .match_indices(needle)
+            .map(|(at, _)| at)
+            .filter(|&at| code[at..at + needle.len()].iter().all(|&c| c));
+        let at = match verbatim.clone().nth(occurrence) {
+            Some(at) => Some(at),
+            None => {
+                let name = needle.strip_prefix('"').and_then(|n| n.strip_suffix('"'));
+                name.and_then(|name| {
+                    literals
+                        .iter()
+                        .filter(|r| {
+                            ron::from_str::<String>(&self.text[(*r).clone()])
+                                .is_ok_and(|v| v == name)
+                        })
+                        .nth(occurrence)
+                        .map(|r| r.start)
+                })
             }
-        }
-        None
+        }?;
+        let before = &self.text[..at];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |k| k + 1);
+        Some((line, before[line_start..].chars().count() + 1))
     }
+}
+
+/// For each byte of `text`, whether it is code (not in a comment); and the byte ranges of the
+/// string literals (quotes included), for RON's lexical rules: `//` and nested `/* */`
+/// comments, `"…"` with `\` escapes, raw `r#"…"#` strings, `'…'` characters.
+fn scan(text: &str) -> (Vec<bool>, Vec<std::ops::Range<usize>>) {
+    let b = text.as_bytes();
+    let mut code = vec![true; b.len()];
+    let mut literals = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                let end = b[i..]
+                    .iter()
+                    .position(|&c| c == b'\n')
+                    .map_or(b.len(), |k| i + k);
+                code[i..end].fill(false);
+                i = end;
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                let (mut depth, mut j) = (1, i + 2);
+                while j < b.len() && depth > 0 {
+                    if b[j] == b'/' && b.get(j + 1) == Some(&b'*') {
+                        depth += 1;
+                        j += 2;
+                    } else if b[j] == b'*' && b.get(j + 1) == Some(&b'/') {
+                        depth -= 1;
+                        j += 2;
+                    } else {
+                        j += 1;
+                    }
+                }
+                code[i..j].fill(false);
+                i = j;
+            }
+            b'"' => {
+                let mut j = i + 1;
+                while j < b.len() && b[j] != b'"' {
+                    j += if b[j] == b'\\' { 2 } else { 1 };
+                }
+                let end = (j + 1).min(b.len());
+                literals.push(i..end);
+                i = end;
+            }
+            b'r' if (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'))
+                && matches!(b.get(i + 1), Some(b'#' | b'"')) =>
+            {
+                let hashes = b[i + 1..].iter().take_while(|&&c| c == b'#').count();
+                if b.get(i + 1 + hashes) != Some(&b'"') {
+                    i += 1;
+                    continue;
+                }
+                let mut close = vec![b'"'];
+                close.extend(std::iter::repeat_n(b'#', hashes));
+                let body = i + 2 + hashes;
+                let end = b[body..]
+                    .windows(close.len())
+                    .position(|w| w == close.as_slice())
+                    .map_or(b.len(), |k| body + k + close.len());
+                literals.push(i..end);
+                i = end;
+            }
+            b'\'' => {
+                // A character literal ('x', '\n', '"'); a lone quote is left to ron to reject.
+                let len = if b.get(i + 1) == Some(&b'\\') { 4 } else { 3 };
+                match b[i + 1..].iter().take(len).position(|&c| c == b'\'') {
+                    Some(k) if k > 0 => i += k + 2,
+                    _ => i += 1,
+                }
+            }
+            _ => i += 1,
+        }
+    }
+    (code, literals)
 }
 
 #[cfg(test)]
@@ -170,5 +281,35 @@ mod tests {
             "k.ron:?: absent"
         );
         assert_eq!(f.error("whole").to_string(), "k.ron:?: whole");
+    }
+
+    /// Found by `cargo fuzz run cas` and `feedback` (docs/reliability.md): a level name holding
+    /// `//` or a line break was searched line by line with `//` cut as a comment, so its error
+    /// had no line (`cas.ron:?:`).
+    #[test]
+    fn names_with_comment_markers_escapes_or_line_breaks_are_located() {
+        let f = SourceFile::new("c.ron", "( // \"a//b\" in a comment\n  x: \"a//b\",\n)");
+        assert_eq!(f.locate("\"a//b\"", 0), Some((2, 6)));
+        let f = SourceFile::new("c.ron", "(\n  x: \"ver\n ified\",\n)");
+        assert_eq!(f.locate("\"ver\n ified\"", 0), Some((2, 6)));
+        let f = SourceFile::new(
+            "c.ron",
+            "/* \"q\" /* nested */ \"q\" */ (\n  x: \"\\u{71}\")",
+        );
+        assert_eq!(f.locate("\"q\"", 0), Some((2, 6)));
+        assert_eq!(f.locate("\"q\"", 1), None);
+        let f = SourceFile::new("c.ron", "(x: r#\"a//\"#, y: \"\\t\")");
+        assert_eq!(f.locate("\"\t\"", 0), Some((1, 18)));
+        assert_eq!(f.error_at("\"zz\"", 0, "m").to_string(), "c.ron:?: m");
+    }
+
+    #[test]
+    fn errors_about_the_whole_value_point_at_its_start() {
+        let f = SourceFile::new("d.ron", "// a comment\n/* another */\n  (x: 1)");
+        assert_eq!(f.error_at_start("m").to_string(), "d.ron:3:3: m");
+        assert_eq!(
+            SourceFile::new("e.ron", "").error_at_start("m").to_string(),
+            "e.ron:1:1: m"
+        );
     }
 }

@@ -337,7 +337,7 @@ fn load_domain(src: &SourceFile) -> Result<Domain, Vec<Problem>> {
                 located.iter().cloned().map(Problem::File).collect()
             }
         }),
-        (has_map, has_locations) => Err(vec![Problem::File(src.error(format!(
+        (has_map, has_locations) => Err(vec![Problem::File(src.error_at_start(format!(
             "cannot tell which domain this is: a campus file has a `map` field, an AV file a \
              `locations` field; this one has {}",
             match (has_map, has_locations) {

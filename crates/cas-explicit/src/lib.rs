@@ -194,6 +194,18 @@ impl ExplicitMdp {
         )
     }
 
+    /// Like [`ExplicitMdp::parse`], but on the files' raw bytes, as [`ExplicitMdp::read`] sees
+    /// them: bytes that are not UTF-8 are a located error, not a precondition.
+    pub fn parse_bytes(
+        tra: &[u8],
+        lab: &[u8],
+        trew: Option<&[u8]>,
+        goal_label: &str,
+        names: &FileNames,
+    ) -> Result<ExplicitMdp, ExplicitError> {
+        parse::parse_all(tra, lab, trew, goal_label, names)
+    }
+
     /// The number of choices in the `.tra` file, goal states' included (Storm's "Choices").
     pub fn n_choices(&self) -> usize {
         self.succ_start.len() - 1

@@ -156,7 +156,10 @@ fn shown(bytes: &[u8]) -> String {
 /// The parsed transition structure, in CSR form.
 pub(crate) struct Tra {
     pub(crate) n_states: usize,
-    pub(crate) choice_start: Vec<usize>,
+    /// Each source state with the first of its rows, ascending by state. Sparse, so that ids
+    /// skipped between sources (a mistyped huge id) cost nothing; made dense only for a valid
+    /// model, whose states are bounded by the files' lines.
+    pub(crate) sources: Vec<(usize, usize)>,
     pub(crate) succ_start: Vec<usize>,
     pub(crate) succ_state: Vec<StateId>,
     pub(crate) succ_prob: Vec<f64>,
@@ -172,11 +175,10 @@ pub(crate) struct Tra {
 impl Tra {
     /// The rows of state `s` (empty for states after the last source state).
     fn rows(&self, s: usize) -> std::ops::Range<usize> {
-        if s + 1 < self.choice_start.len() {
-            self.choice_start[s]..self.choice_start[s + 1]
-        } else {
-            let end = self.succ_start.len() - 1;
-            end..end
+        let end = self.succ_start.len() - 1;
+        match self.sources.binary_search_by_key(&s, |&(state, _)| state) {
+            Ok(i) => self.sources[i].1..self.sources.get(i + 1).map_or(end, |&(_, row)| row),
+            Err(_) => end..end,
         }
     }
 }
@@ -193,7 +195,7 @@ struct OpenChoice {
 fn parse_tra(data: &[u8], file: &str, sink: &mut Sink) -> Tra {
     let mut tra = Tra {
         n_states: 0,
-        choice_start: Vec::new(),
+        sources: Vec::new(),
         succ_start: vec![0],
         succ_state: Vec::new(),
         succ_prob: Vec::new(),
@@ -386,8 +388,12 @@ fn parse_tra(data: &[u8], file: &str, sink: &mut Sink) -> Tra {
             if let Some(o) = open.take() {
                 close_choice(&mut tra, &o, &mut scratch, file, sink);
             }
-            while tra.choice_start.len() <= src as usize {
-                tra.choice_start.push(tra.succ_start.len() - 1);
+            if tra
+                .sources
+                .last()
+                .is_none_or(|&(last, _)| last < src as usize)
+            {
+                tra.sources.push((src as usize, tra.succ_start.len() - 1));
             }
             open = Some(OpenChoice {
                 state: src,
@@ -415,10 +421,9 @@ fn parse_tra(data: &[u8], file: &str, sink: &mut Sink) -> Tra {
         Some([n, _, _]) => n as usize,
         None => max_id.map_or(0, |m| m as usize + 1),
     };
-    // `choice_start` covers the states up to the last source; `ExplicitMdp` extends it to all
-    // states once the files are known to be valid (a mistyped huge id must not allocate).
-    let after_last_src = tra.choice_start.len();
-    tra.choice_start.push(tra.succ_start.len() - 1);
+    // `ExplicitMdp` gets a dense `choice_start` over all states only once the files are known
+    // to be valid (a mistyped huge id must not allocate).
+    let after_last_src = tra.sources.last().map_or(0, |&(last, _)| last + 1);
     if tra.n_states > after_last_src {
         tra.deadlocks
             .push((after_last_src as u64, tra.n_states as u64, last_line));
@@ -1136,8 +1141,12 @@ pub(crate) fn parse_all(
     let Some(lab) = lab else {
         unreachable!("goals come from a labelling");
     };
-    let mut choice_start = tra.choice_start;
     let n_rows = tra.succ_start.len() - 1;
+    let mut choice_start = Vec::with_capacity(tra.n_states + 1);
+    for &(state, row) in &tra.sources {
+        // States skipped before `state` (goals without choices) start, and end, at its row.
+        choice_start.resize(state + 1, row);
+    }
     choice_start.resize(tra.n_states + 1, n_rows);
     Ok(ExplicitMdp {
         n_states: tra.n_states,

@@ -253,6 +253,39 @@ fn deadlock_states() {
     );
 }
 
+/// Found by `cargo fuzz run explicit` (docs/reliability.md): a source id far past the previous
+/// one once filled a row index for every skipped state (32 GB for an id near 2³²) before any
+/// problem was reported; the skipped states are now runs, and only a valid model gets rows.
+#[test]
+fn a_huge_gap_between_source_states_is_deadlocks_not_memory() {
+    let tra = "mdp\n0 0 1 1\n1 0 2 1\n4000000000 0 0 1\n";
+    let err = ExplicitMdp::parse(tra, LAB, None, "goal", &names()).unwrap_err();
+    let shown = err.to_string();
+    assert!(
+        shown.starts_with(
+            "m.tra:4: state 3 has no choices and is not labelled `goal` (Storm would add a \
+             self-loop; cas rejects deadlock states)"
+        ),
+        "{shown}"
+    );
+    let ExplicitError::Invalid { omitted, .. } = err else {
+        panic!("not Invalid: {err}")
+    };
+    assert_eq!(omitted, 4_000_000_000 - 3 - MAX_DIAGNOSTICS);
+    // Skipped states that are goals are fine, and rows still belong to the right states.
+    let tra = "mdp\n0 0 3 1\n0 1 1 1\n3 0 0 1\n";
+    let lab = "#DECLARATION\ninit goal\n#END\n0 init\n1 goal\n2 goal\n";
+    let m = ExplicitMdp::parse(tra, lab, None, "goal", &names()).unwrap();
+    use cas_ssp::{Ssp, StateId};
+    let mut acts = Vec::new();
+    m.actions(StateId::new(0), &mut acts);
+    assert_eq!(acts.len(), 2);
+    acts.clear();
+    m.actions(StateId::new(3), &mut acts);
+    assert_eq!(acts.len(), 1);
+    assert_eq!((m.n_states(), m.n_choices()), (4, 3));
+}
+
 #[test]
 fn header_without_transitions() {
     assert_eq!(

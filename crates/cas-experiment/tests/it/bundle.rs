@@ -228,7 +228,7 @@ fn a_domain_file_of_neither_kind_is_refused() {
     let e = load_err(tmp.path());
     assert!(
         e.ends_with(
-            "domain.ron:?: cannot tell which domain this is: a campus file has a `map` field, \
+            "domain.ron:1:1: cannot tell which domain this is: a campus file has a `map` field, \
              an AV file a `locations` field; this one has neither"
         ),
         "{e}"
