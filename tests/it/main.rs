@@ -3,6 +3,7 @@ mod architecture;
 mod compose;
 mod corpus;
 mod explicit;
+mod fuzz_corpus;
 mod mutations;
 mod ron_files;
 mod solver;
