@@ -10,8 +10,8 @@ use std::time::Instant;
 use cas_agent::metrics::{
     Competence, both, cas_states, level_optimality, mark_visited, obstacle_states, reachable_under,
 };
-use cas_agent::{Agent, AgentConfig, AgentError, AuthorsKappaUpdate, DisallowedQ, EpisodeLog};
-use cas_agent::{Exploration, FeedbackLog, GatedScope, LogError, Plan, World, warm_start};
+use cas_agent::{Agent, AgentConfig, AgentError, EpisodeLog};
+use cas_agent::{FeedbackLog, LogError, Plan, World, warm_start};
 use cas_autonomy::Level;
 use cas_domain::{ActionId, DomainModel, StateId};
 use cas_feedback::{
@@ -28,9 +28,7 @@ use serde::Serialize;
 use crate::bundle::{Domain, DomainBundle};
 use crate::progress::{Progress, ProgressMode};
 use crate::rundir::{self, GitInfo, RunDirError, Utc, write_atomic};
-use crate::spec::{
-    ExperimentSpec, ExplorationSpec, GatedScopeSpec, LoadedSpec, SpecError, SpecOrigin, TaskSpec,
-};
+use crate::spec::{ExperimentSpec, LoadedSpec, SpecError, SpecOrigin, TaskSpec};
 
 /// The streams of trial K: `3K + AGENT_STREAM` etc.
 pub const STREAMS_PER_TRIAL: u64 = 3;
@@ -429,30 +427,7 @@ fn task_model(bundle: &DomainBundle, task: &Task) -> Result<DomainModel, String>
 }
 
 fn agent_config(spec: &ExperimentSpec) -> AgentConfig {
-    let exploration = match &spec.exploration {
-        ExplorationSpec::Gated { temperature, scope } => Exploration::Gated {
-            temperature: *temperature,
-            scope: match scope {
-                GatedScopeSpec::NewLevels => GatedScope::NewLevels,
-                GatedScopeSpec::AllAdjacent => GatedScope::AllAdjacent,
-            },
-        },
-        ExplorationSpec::Authors {
-            persistence,
-            enter_top_threshold,
-            enter_bottom_threshold,
-            absorbing_ends,
-            accumulate_potential,
-        } => Exploration::Authors(AuthorsKappaUpdate {
-            persistence: *persistence,
-            enter_top_threshold: *enter_top_threshold,
-            enter_bottom_threshold: *enter_bottom_threshold,
-            absorbing_ends: *absorbing_ends,
-            accumulate_potential: *accumulate_potential,
-            disallowed_q: DisallowedQ::AsIfAllowed,
-        }),
-        ExplorationSpec::Off => Exploration::Off,
-    };
+    let exploration = spec.exploration.exploration();
     AgentConfig {
         exploration,
         max_steps: spec.max_steps,

@@ -177,6 +177,38 @@ pub enum ExplorationSpec {
     Off,
 }
 
+impl ExplorationSpec {
+    /// The agent's exploration rule this spec describes (the authors' update values a
+    /// disallowed level as if it were allowed, as the paper does).
+    pub fn exploration(&self) -> cas_agent::Exploration {
+        use cas_agent::{AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope};
+        match self {
+            ExplorationSpec::Gated { temperature, scope } => Exploration::Gated {
+                temperature: *temperature,
+                scope: match scope {
+                    GatedScopeSpec::NewLevels => GatedScope::NewLevels,
+                    GatedScopeSpec::AllAdjacent => GatedScope::AllAdjacent,
+                },
+            },
+            ExplorationSpec::Authors {
+                persistence,
+                enter_top_threshold,
+                enter_bottom_threshold,
+                absorbing_ends,
+                accumulate_potential,
+            } => Exploration::Authors(AuthorsKappaUpdate {
+                persistence: *persistence,
+                enter_top_threshold: *enter_top_threshold,
+                enter_bottom_threshold: *enter_bottom_threshold,
+                absorbing_ends: *absorbing_ends,
+                accumulate_potential: *accumulate_potential,
+                disallowed_q: DisallowedQ::AsIfAllowed,
+            }),
+            ExplorationSpec::Off => Exploration::Off,
+        }
+    }
+}
+
 /// `cas_agent::GatedScope`, as a RON enum.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum GatedScopeSpec {

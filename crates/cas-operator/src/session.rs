@@ -4,13 +4,12 @@
 use std::path::{Path, PathBuf};
 
 use cas_agent::{
-    Agent, AgentConfig, AgentError, AuthorsKappaUpdate, DisallowedQ, EpisodeStart, Exploration,
-    FeedbackLog, GatedScope, LogError, ObservedHuman, Observer, Step, StepStart, WarmStart, World,
-    estimator_for, warm_start,
+    Agent, AgentConfig, AgentError, EpisodeStart, Exploration, FeedbackLog, GatedScope, LogError,
+    ObservedHuman, Observer, Step, StepStart, WarmStart, World, estimator_for, warm_start,
 };
 use cas_autonomy::{AutonomyProfile, Level};
 use cas_domain::{ActionId, DomainModel, Ssp, StateId};
-use cas_experiment::spec::{ExplorationSpec, GatedScopeSpec, TaskSpec};
+use cas_experiment::spec::TaskSpec;
 use cas_experiment::{BundleError, Domain, DomainBundle, LoadedSpec, SpecError};
 use cas_feedback::{Human, Signal};
 use cas_solver::SolverConfig;
@@ -83,7 +82,7 @@ impl Session {
             let bundle = loaded.load_domain().map_err(OperatorError::Spec)?;
             let spec = &loaded.spec;
             let config = AgentConfig {
-                exploration: exploration(&spec.exploration),
+                exploration: spec.exploration.exploration(),
                 max_steps: spec.max_steps,
                 solver: spec.solver.config(),
             };
@@ -244,34 +243,6 @@ impl Session {
                     .collect(),
             })
             .collect()
-    }
-}
-
-/// The agent configuration an experiment spec describes (as the experiment runner builds it).
-fn exploration(spec: &ExplorationSpec) -> Exploration {
-    match spec {
-        ExplorationSpec::Gated { temperature, scope } => Exploration::Gated {
-            temperature: *temperature,
-            scope: match scope {
-                GatedScopeSpec::NewLevels => GatedScope::NewLevels,
-                GatedScopeSpec::AllAdjacent => GatedScope::AllAdjacent,
-            },
-        },
-        ExplorationSpec::Authors {
-            persistence,
-            enter_top_threshold,
-            enter_bottom_threshold,
-            absorbing_ends,
-            accumulate_potential,
-        } => Exploration::Authors(AuthorsKappaUpdate {
-            persistence: *persistence,
-            enter_top_threshold: *enter_top_threshold,
-            enter_bottom_threshold: *enter_bottom_threshold,
-            absorbing_ends: *absorbing_ends,
-            accumulate_potential: *accumulate_potential,
-            disallowed_q: DisallowedQ::AsIfAllowed,
-        }),
-        ExplorationSpec::Off => Exploration::Off,
     }
 }
 
