@@ -309,8 +309,6 @@ impl Agent {
                 planned_level,
                 &mut log,
             )?;
-            let a_bar = index.action(a, level);
-            let cost = cas.cost(s_bar, a_bar);
             let mode = world.levels.mode(level);
             human.acting(&at, level);
             halted(human)?;
@@ -357,7 +355,9 @@ impl Agent {
             }
             // What this step cost given the signal actually received (C̄ holds its
             // expectation under λ̂); the same as C̄ when no signal has a cost.
-            let cost = cas.step_cost(s_bar, a, level, signal).unwrap_or(cost);
+            let cost = cas
+                .step_cost(s_bar, a, level, signal)
+                .expect("the plan's action is applicable and the executed level is a level");
             let next = pick(&succ, rng.random::<f64>());
             log.steps.push(Step {
                 state: s,

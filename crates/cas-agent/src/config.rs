@@ -167,8 +167,8 @@ impl AgentConfig {
     }
 }
 
-/// A fresh λ̂ estimator as `feedback.ron` configures it, boxed for [`crate::Agent::new`]
-/// (`FeedbackConfig::estimator` returns a box without `Send`).
+/// A fresh λ̂ estimator as `feedback.ron` configures it, ready for [`crate::Agent::new`]
+/// (the same as [`cas_feedback::FeedbackConfig::estimator`]).
 ///
 /// # Errors
 /// As [`cas_feedback::EstimatorSpec::build`]: an unknown, hidden or repeated feature, or a
@@ -178,23 +178,5 @@ pub fn estimator_for(
     dm: &DomainModel,
     levels: &Levels,
 ) -> Result<Box<dyn cas_feedback::FeedbackEstimator + Send>, cas_feedback::FeedbackError> {
-    use cas_feedback::{CountsEstimator, EstimatorSpec, LogisticEstimator};
-    let copy = feedback.copy_verified_to_supervised;
-    Ok(match &feedback.estimator {
-        EstimatorSpec::Counts { key, prior } => {
-            Box::new(CountsEstimator::new(dm, levels, key, *prior, copy)?)
-        }
-        EstimatorSpec::Logistic {
-            features,
-            interactions,
-            l2,
-        } => Box::new(LogisticEstimator::new(
-            dm,
-            levels,
-            features,
-            *interactions,
-            *l2,
-            copy,
-        )?),
-    })
+    feedback.estimator(dm, levels)
 }

@@ -329,16 +329,31 @@ impl<'a> Cas<'a> {
     }
 
     fn cost_of(&self, s: StateId, previous: Level, r: usize, a: ActionId, l: Level) -> f64 {
-        let w = self.parts.config.weights;
         let rho = self.parts.human_cost;
+        // The λ lookup is skipped on the common path where no signal has a cost.
         let signals = if rho.has_signal_costs() {
             rho.expected_signal_cost(&self.parts.feedback.get_row(r, l))
         } else {
             0.0
         };
+        self.cost_with_signal_part(s, previous, r, a, l, signals)
+    }
+
+    /// g(C, μ, ρ) with `signals` as the signal part of ρ: C̄ takes its expectation under λ, an
+    /// executed step the cost of the signal it got.
+    fn cost_with_signal_part(
+        &self,
+        s: StateId,
+        previous: Level,
+        r: usize,
+        a: ActionId,
+        l: Level,
+        signals: f64,
+    ) -> f64 {
+        let w = self.parts.config.weights;
         w.domain * self.parts.domain.row_cost(r)
             + w.autonomy * self.parts.autonomy_cost.cost(s, previous, a, l)
-            + w.human * (rho.cost(l) + signals)
+            + w.human * (self.parts.human_cost.cost(l) + signals)
     }
 
     /// The cost of one executed step of (a, l) at s̄ when the human answered `signal`:
@@ -360,13 +375,8 @@ impl<'a> Cas<'a> {
             return None;
         }
         let r = self.parts.domain.row_of(s, a)?;
-        let w = self.parts.config.weights;
-        let rho = self.parts.human_cost;
-        Some(
-            w.domain * self.parts.domain.row_cost(r)
-                + w.autonomy * self.parts.autonomy_cost.cost(s, previous, a, l)
-                + w.human * (rho.cost(l) + signal.map_or(0.0, |x| rho.signal_cost(x))),
-        )
+        let signals = signal.map_or(0.0, |x| self.parts.human_cost.signal_cost(x));
+        Some(self.cost_with_signal_part(s, previous, r, a, l, signals))
     }
 
     /// Q(s̄, (a, l)) = C̄(s̄, (a, l)) + Σ_s̄′ T̄(s̄, (a, l), s̄′)·V(s̄′) for *any* level l, allowed

@@ -342,7 +342,7 @@ impl DomainBundle {
     pub fn estimator(
         &self,
         dm: &DomainModel,
-    ) -> Result<Box<dyn FeedbackEstimator>, cas_feedback::FeedbackError> {
+    ) -> Result<Box<dyn FeedbackEstimator + Send>, cas_feedback::FeedbackError> {
         self.feedback.estimator(dm, self.levels())
     }
 }

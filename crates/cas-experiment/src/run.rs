@@ -14,9 +14,7 @@ use cas_agent::{Agent, AgentConfig, AgentError, EpisodeLog};
 use cas_agent::{FeedbackLog, LogError, Plan, World, warm_start};
 use cas_autonomy::Level;
 use cas_domain::{ActionId, DomainModel, StateId};
-use cas_feedback::{
-    CountsEstimator, EstimatorSpec, FeedbackEstimator, Human, HumanTruth, LogisticEstimator,
-};
+use cas_feedback::{Human, HumanTruth};
 use cas_report::{
     ActionsPerLevelRow, AggregateOptions, EpisodeRow, FeedbackRow, LevelOptimalityRow, PolicyRow,
     ReportError, Subset, TrialWriter, trial_dir_name,
@@ -435,31 +433,6 @@ fn agent_config(spec: &ExperimentSpec) -> AgentConfig {
     }
 }
 
-fn estimator(
-    bundle: &DomainBundle,
-    dm: &DomainModel,
-) -> Result<Box<dyn FeedbackEstimator + Send>, cas_feedback::FeedbackError> {
-    let levels = bundle.levels();
-    let copy = bundle.feedback.copy_verified_to_supervised;
-    Ok(match &bundle.feedback.estimator {
-        EstimatorSpec::Counts { key, prior } => {
-            Box::new(CountsEstimator::new(dm, levels, key, *prior, copy)?)
-        }
-        EstimatorSpec::Logistic {
-            features,
-            interactions,
-            l2,
-        } => Box::new(LogisticEstimator::new(
-            dm,
-            levels,
-            features,
-            *interactions,
-            *l2,
-            copy,
-        )?),
-    })
-}
-
 fn report_signal(s: cas_feedback::Signal) -> cas_report::Signal {
     match s {
         cas_feedback::Signal::Approve => cas_report::Signal::Approve,
@@ -665,7 +638,9 @@ fn run_trial(shared: &Shared<'_>, trial: u32) -> Result<TrialOutcome, RunError> 
         episode,
         message,
     };
-    let mut estimator = estimator(bundle, base).map_err(|e| task_err(0, e.to_string()))?;
+    let mut estimator = bundle
+        .estimator(base)
+        .map_err(|e| task_err(0, e.to_string()))?;
     let mut kappa0 = bundle.kappa0(base);
     if let Some(log) = shared.feedback_log {
         warm_start(log, base, levels, &mut kappa0, &mut *estimator)?;
@@ -1293,7 +1268,7 @@ mod tests {
         let spec = LoadedSpec::resolve("campus-single").unwrap().spec;
         let cfg = agent_config(&spec);
         let chi = Competence::compute(&world, &bundle.truth, &cfg.solver).unwrap();
-        let mut agent = Agent::new(bundle.kappa0(dm), estimator(&bundle, dm).unwrap(), cfg);
+        let mut agent = Agent::new(bundle.kappa0(dm), bundle.estimator(dm).unwrap(), cfg);
         let mut human = SimulatedHuman {
             truth: bundle.truth.clone(),
             rng: TrialSeeds::of(3, 0).rng(1),

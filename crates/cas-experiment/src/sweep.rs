@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::run::{RunError, RunMode, RunOptions, RunSummary, default_out, plan, run};
+use crate::run::{RunError, RunMode, RunOptions, RunSummary, default_out, run};
 use crate::rundir::{self, Utc, write_atomic};
 use crate::spec::{LoadedSpec, Setting, SpecOrigin};
 
@@ -88,22 +88,8 @@ pub fn run_sweep(
             force: options.force && variant.is_some(),
             ..options.clone()
         };
-        let summary = match options.mode {
-            RunMode::Plan => {
-                let spec = plan(&one, &options)?;
-                RunSummary {
-                    run_dir: variant_dir(&dir, name),
-                    spec,
-                    summary: String::new(),
-                    wall_seconds: 0.0,
-                    trial_seconds: Vec::new(),
-                    mean_episode_seconds: 0.0,
-                    trials_run: Vec::new(),
-                    trials_skipped: Vec::new(),
-                }
-            }
-            _ => run(&one, &options)?,
-        };
+        // `run` of a plain spec handles every mode, plan included.
+        let summary = run(&one, &options)?;
         runs.push((name.clone(), summary));
     }
     let table = match options.mode {

@@ -153,7 +153,7 @@ impl EstimatorSpec {
         dm: &DomainModel,
         levels: &Levels,
         copy_verified_to_supervised: bool,
-    ) -> Result<Box<dyn FeedbackEstimator>, FeedbackError> {
+    ) -> Result<Box<dyn FeedbackEstimator + Send>, FeedbackError> {
         Ok(match self {
             EstimatorSpec::Counts { key, prior } => Box::new(CountsEstimator::new(
                 dm,
@@ -290,7 +290,7 @@ impl FeedbackConfig {
         &self,
         dm: &DomainModel,
         levels: &Levels,
-    ) -> Result<Box<dyn FeedbackEstimator>, FeedbackError> {
+    ) -> Result<Box<dyn FeedbackEstimator + Send>, FeedbackError> {
         self.estimator
             .build(dm, levels, self.copy_verified_to_supervised)
     }

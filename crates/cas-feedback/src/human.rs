@@ -5,10 +5,6 @@ use cas_domain::{ActionId, DomainModel, StateId, Successor};
 
 use crate::{FeedbackError, Signal, SignalDist};
 
-fn slot(signal: Signal) -> usize {
-    signal.slot()
-}
-
 /// The human cost ρ ≥ 0: one cost per level, charged for every action taken at that level,
 /// plus an optional cost per signal, charged when the human gives it.
 ///
@@ -77,22 +73,19 @@ impl HumanCost {
                     value,
                 });
             }
-            self.signal_costs[slot(signal)] = value;
+            self.signal_costs[signal.slot()] = value;
         }
         Ok(self)
     }
 
     /// ρ(σ), the cost of the human giving signal σ (0 unless set).
     pub fn signal_cost(&self, signal: Signal) -> f64 {
-        self.signal_costs[slot(signal)]
+        self.signal_costs[signal.slot()]
     }
 
     /// Σ_σ λ(σ)·ρ(σ): the expected signal cost of an action whose signals follow `lambda`
     /// (0 for a level without signals, or when no signal costs anything).
     pub fn expected_signal_cost(&self, lambda: &SignalDist) -> f64 {
-        if self.signal_costs == [0.0; 4] {
-            return 0.0;
-        }
         lambda
             .iter()
             .map(|(sig, p)| p * self.signal_cost(sig))
