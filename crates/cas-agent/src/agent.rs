@@ -12,7 +12,7 @@ use crate::explore::{
     add_potential, authors_move, authors_pick, neighbourhood, sample_index, softmax_neg,
 };
 use crate::observe::{EpisodeStart, ObservedHuman, StepStart, Unobserved};
-use crate::plan::{Compilation, Plan, Planner, replan};
+use crate::plan::{Compilation, Plan, Planner, SolveTimes, replan};
 use crate::{
     AgentConfig, AgentError, AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope, World,
 };
@@ -167,6 +167,11 @@ impl Agent {
             flagged,
             refused: BTreeSet::new(),
         }
+    }
+
+    /// Wall-clock time of every solve so far, by kind (for speed reports; not reproducible).
+    pub fn solve_times(&self) -> &SolveTimes {
+        &self.planner.times
     }
 
     /// The current κ.
@@ -479,7 +484,7 @@ impl Agent {
         let kappa = episode_kappa(&self.kappa, &exec.forbidden, world)?;
         let context = || format!("re-plan after a stop at state {s}");
         let cas = compose(world, &kappa, lambda, &context())?;
-        let solution = replan(
+        let (solution, seconds) = replan(
             &cas,
             s_bar,
             &self.config.solver,
@@ -487,6 +492,7 @@ impl Agent {
             &exec.policy,
             context,
         )?;
+        self.planner.times.replan.push(seconds);
         exec.values = solution.values;
         exec.policy = solution.policy;
         log.solves += 1;

@@ -107,7 +107,7 @@ pub use feedback_log::{
     warm_start,
 };
 pub use observe::{EpisodeStart, ObservedHuman, Observer, StepStart, Unobserved};
-pub use plan::{Compilation, Plan};
+pub use plan::{Compilation, Plan, SolveTimes};
 pub use replay::{Fallback, ReplayHuman};
 
 #[cfg(test)]

@@ -1,5 +1,7 @@
 //! Plans: composing, compiling (or refilling) and solving the CAS, with warm starts.
 
+use std::time::Instant;
+
 use cas_autonomy::{AutonomyProfile, Level};
 use cas_compose::Cas;
 use cas_domain::{ActionId, Ssp, StateId, Successor};
@@ -113,11 +115,35 @@ pub enum Compilation {
     Refilled,
 }
 
+/// Wall-clock seconds of every solve an agent ran, by kind. For speed reports only: timings
+/// never enter an [`crate::EpisodeLog`], so logs stay reproducible.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SolveTimes {
+    /// Episode-start solves warm-started from the previous episode's solution (same goals):
+    /// the per-episode re-solve.
+    pub warm: Vec<f64>,
+    /// Episode-start solves without a usable hint (the first episode, or a new goal).
+    pub cold: Vec<f64>,
+    /// Re-plans within an episode after a ⊖ or ⊘ (always compiled anew, warm-started).
+    pub replan: Vec<f64>,
+}
+
+impl SolveTimes {
+    /// Appends every timing of `other`.
+    pub fn extend(&mut self, other: &SolveTimes) {
+        self.warm.extend_from_slice(&other.warm);
+        self.cold.extend_from_slice(&other.cold);
+        self.replan.extend_from_slice(&other.replan);
+    }
+}
+
 /// Keeps the compiled model and the warm-start data across episodes.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Planner {
     compiled: Option<Compiled>,
     warm: Option<Warm>,
+    /// Every solve's wall time.
+    pub(crate) times: SolveTimes,
 }
 
 fn goal_mask(cas: &Cas<'_>) -> Vec<bool> {
@@ -168,10 +194,17 @@ impl Planner {
             values: hint.map(|w| w.values.as_slice()),
             policy: hint.map(|w| w.policy.as_slice()),
         };
+        let started = Instant::now();
         let solution = solve_warm(model, cfg, &warm).map_err(|source| AgentError::Solve {
             context: context.to_string(),
             source,
         })?;
+        let seconds = started.elapsed().as_secs_f64();
+        if hint.is_some() {
+            self.times.warm.push(seconds);
+        } else {
+            self.times.cold.push(seconds);
+        }
         self.warm = Some(Warm {
             goals,
             values: solution.values.clone(),
@@ -190,7 +223,7 @@ pub(crate) fn replan(
     values: &[f64],
     policy: &[Option<ActionId>],
     context: impl Fn() -> String,
-) -> Result<Solution, AgentError> {
+) -> Result<(Solution, f64), AgentError> {
     let model =
         SparseSsp::compile(&Rooted { cas, start }).map_err(|source| AgentError::Compile {
             context: context(),
@@ -200,8 +233,10 @@ pub(crate) fn replan(
         values: Some(values),
         policy: Some(policy),
     };
-    solve_warm(&model, cfg, &warm).map_err(|source| AgentError::Solve {
+    let started = Instant::now();
+    let solution = solve_warm(&model, cfg, &warm).map_err(|source| AgentError::Solve {
         context: context(),
         source,
-    })
+    })?;
+    Ok((solution, started.elapsed().as_secs_f64()))
 }

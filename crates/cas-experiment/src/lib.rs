@@ -26,6 +26,9 @@ pub mod sweep;
 pub use bundle::{BundleError, Domain, DomainBundle, Problem};
 pub use inspect::{Inspection, Lambda, SolveReport, inspect, solve_domain};
 pub use progress::ProgressMode;
-pub use run::{RunError, RunMode, RunOptions, RunSummary, TrialSeeds, level_table, plan, run};
+pub use run::{
+    RunError, RunMode, RunOptions, RunSummary, SolveMs, SolveTimings, TrialSeeds, level_table,
+    plan, run,
+};
 pub use spec::{ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant};
 pub use sweep::{SweepSummary, run_sweep};

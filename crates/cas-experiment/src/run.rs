@@ -10,7 +10,7 @@ use std::time::Instant;
 use cas_agent::metrics::{
     Competence, both, cas_states, level_optimality, mark_visited, obstacle_states, reachable_under,
 };
-use cas_agent::{Agent, AgentConfig, AgentError, EpisodeLog};
+use cas_agent::{Agent, AgentConfig, AgentError, EpisodeLog, SolveTimes};
 use cas_agent::{FeedbackLog, LogError, Plan, World, warm_start};
 use cas_autonomy::Level;
 use cas_domain::{ActionId, DomainModel, StateId};
@@ -226,6 +226,8 @@ pub struct RunSummary {
     pub trial_seconds: Vec<f64>,
     /// Mean wall-clock seconds per episode (planning, acting, metrics), over the trials run.
     pub mean_episode_seconds: f64,
+    /// Wall-clock statistics of the solves of the trials run (as in `manifest.json`).
+    pub solve_timings: SolveTimings,
     /// The trials this process ran.
     pub trials_run: Vec<u32>,
     /// The trials a resumed run found done and kept.
@@ -487,6 +489,68 @@ struct Shared<'a> {
 struct TrialOutcome {
     seconds: f64,
     episode_seconds: f64,
+    solve_times: SolveTimes,
+}
+
+/// Wall-clock statistics of one kind of solve, in milliseconds (manifest only: timings are
+/// never part of the reproducible outputs).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SolveMs {
+    /// Number of solves.
+    pub count: usize,
+    /// Fastest.
+    pub min: f64,
+    /// Median (the upper one for an even count).
+    pub median: f64,
+    /// Mean.
+    pub mean: f64,
+    /// 90th percentile (nearest rank).
+    pub p90: f64,
+    /// Slowest.
+    pub max: f64,
+}
+
+impl SolveMs {
+    /// The statistics of `seconds`, `None` if there are none.
+    pub fn of(seconds: &[f64]) -> Option<SolveMs> {
+        if seconds.is_empty() {
+            return None;
+        }
+        let mut ms: Vec<f64> = seconds.iter().map(|s| 1e3 * s).collect();
+        ms.sort_by(f64::total_cmp);
+        let n = ms.len();
+        let rank = |q: f64| ms[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
+        Some(SolveMs {
+            count: n,
+            min: ms[0],
+            median: ms[n / 2],
+            mean: ms.iter().sum::<f64>() / n as f64,
+            p90: rank(0.9),
+            max: ms[n - 1],
+        })
+    }
+}
+
+/// The solve timings of a run, by kind (see [`SolveTimes`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SolveTimings {
+    /// Episode-start solves warm-started from the previous episode: the per-episode re-solve.
+    pub warm: Option<SolveMs>,
+    /// Episode-start solves without a hint (first episode, new goal).
+    pub cold: Option<SolveMs>,
+    /// Re-plans after a ⊖ or ⊘.
+    pub replan: Option<SolveMs>,
+}
+
+impl SolveTimings {
+    /// Summarises every solve in `times`.
+    pub fn of(times: &SolveTimes) -> SolveTimings {
+        SolveTimings {
+            warm: SolveMs::of(&times.warm),
+            cold: SolveMs::of(&times.cold),
+            replan: SolveMs::of(&times.replan),
+        }
+    }
 }
 
 fn lo_row(
@@ -760,6 +824,7 @@ fn run_trial(shared: &Shared<'_>, trial: u32) -> Result<TrialOutcome, RunError> 
     Ok(TrialOutcome {
         seconds,
         episode_seconds,
+        solve_times: agent.solve_times().clone(),
     })
 }
 
@@ -788,6 +853,10 @@ struct Manifest<'a> {
     wall_seconds: Option<f64>,
     trial_wall_seconds: Vec<f64>,
     mean_episode_seconds: Option<f64>,
+    /// Per-solve wall times over all trials run, in ms (trials run in parallel, so they include
+    /// contention between them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    solve_ms: Option<SolveTimings>,
 }
 
 /// The `done.json` text of trial `trial` (no times: it is byte-identical for the same spec).
@@ -1048,6 +1117,7 @@ fn manifest<'a>(
         wall_seconds: None,
         trial_wall_seconds: Vec::new(),
         mean_episode_seconds: None,
+        solve_ms: None,
     }
 }
 
@@ -1081,6 +1151,7 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
             wall_seconds: t0.elapsed().as_secs_f64(),
             trial_seconds: Vec::new(),
             mean_episode_seconds: 0.0,
+            solve_timings: SolveTimings::default(),
             trials_run: Vec::new(),
             trials_skipped: Vec::new(),
         });
@@ -1163,15 +1234,18 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
     let mut failures = Vec::new();
     let mut trial_seconds = Vec::new();
     let mut episode_seconds = 0.0;
+    let mut solve_times = SolveTimes::default();
     for o in outcomes {
         match o {
             Ok(t) => {
                 trial_seconds.push(t.seconds);
                 episode_seconds += t.episode_seconds;
+                solve_times.extend(&t.solve_times);
             }
             Err(e) => failures.push(e),
         }
     }
+    let solve_timings = SolveTimings::of(&solve_times);
     let mean_episode_seconds = episode_seconds
         / (todo.len().saturating_sub(failures.len()).max(1) as f64)
         / f64::from(spec.episodes);
@@ -1208,10 +1282,17 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
         manifest.wall_seconds = Some(wall_seconds);
         manifest.trial_wall_seconds = trial_seconds.clone();
         manifest.mean_episode_seconds = Some(mean_episode_seconds);
+        manifest.solve_ms = Some(solve_timings.clone());
         write_manifest(run_dir, &manifest)?;
     }
+    let warm_line = solve_timings.warm.as_ref().map_or_else(String::new, |w| {
+        format!(
+            "; warm re-solve median {:.2} ms over {} solves",
+            w.median, w.count
+        )
+    });
     shared.progress.line(&format!(
-        "{}: done in {wall_seconds:.1}s ({:.1} ms per episode)",
+        "{}: done in {wall_seconds:.1}s ({:.1} ms per episode{warm_line})",
         spec.name,
         1000.0 * mean_episode_seconds
     ));
@@ -1224,6 +1305,7 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
         wall_seconds,
         trial_seconds,
         mean_episode_seconds,
+        solve_timings,
         trials_run: todo,
         trials_skipped: skipped,
     })
@@ -1232,6 +1314,18 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn solve_statistics_are_order_statistics_in_ms() {
+        assert_eq!(SolveMs::of(&[]), None);
+        let s = SolveMs::of(&[0.004, 0.001, 0.003, 0.002]).unwrap();
+        assert_eq!(s.count, 4);
+        assert_eq!((s.min, s.median, s.max), (1.0, 3.0, 4.0));
+        assert!((s.mean - 2.5).abs() < 1e-12);
+        assert_eq!(s.p90, 4.0);
+        let ten: Vec<f64> = (1..=10).map(|k| f64::from(k) / 1e3).collect();
+        assert_eq!(SolveMs::of(&ten).unwrap().p90, 9.0);
+    }
 
     #[test]
     fn trial_streams_are_disjoint() {

@@ -95,6 +95,15 @@ fn a_quick_campus_single_run_writes_every_file_of_the_run_directory() {
     assert_eq!(manifest["episodes"], 10);
     assert_eq!(manifest["trial_seeds"][1]["human_stream"], 4);
     assert!(manifest["wall_seconds"].as_f64().unwrap() > 0.0);
+    // One episode-start solve per episode: cold in each trial's first (no hint), warm after
+    // (one fixed task, so the goals never change); re-plans only after stops.
+    let solves = &manifest["solve_ms"];
+    assert_eq!(solves["cold"]["count"], 2);
+    assert_eq!(solves["warm"]["count"], 18);
+    let warm = &solves["warm"];
+    let ms = |k: &str| warm[k].as_f64().unwrap();
+    assert!(0.0 < ms("min") && ms("min") <= ms("median") && ms("median") <= ms("p90"));
+    assert!(ms("p90") <= ms("max") && ms("min") <= ms("mean") && ms("mean") <= ms("max"));
     for key in [
         "git",
         "rustc",
