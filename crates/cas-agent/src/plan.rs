@@ -119,10 +119,10 @@ pub enum Compilation {
 /// never enter an [`crate::EpisodeLog`], so logs stay reproducible.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SolveTimes {
-    /// Episode-start solves warm-started from the previous episode's solution (same goals):
-    /// the per-episode re-solve.
+    /// Episode-start solves warm-started from the last solution for the same goals: the
+    /// per-episode re-solve.
     pub warm: Vec<f64>,
-    /// Episode-start solves without a usable hint (the first episode, or a new goal).
+    /// Episode-start solves without a usable hint (the first episode for a goal).
     pub cold: Vec<f64>,
     /// Re-plans within an episode after a ⊖ or ⊘ (always compiled anew, warm-started).
     pub replan: Vec<f64>,
@@ -137,11 +137,17 @@ impl SolveTimes {
     }
 }
 
+/// How many goals' last solutions a planner keeps as warm starts (each is two vectors over the
+/// CAS states, ≈ 56 KB on the campus).
+pub(crate) const WARM_GOALS: usize = 32;
+
 /// Keeps the compiled model and the warm-start data across episodes.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Planner {
     compiled: Option<Compiled>,
-    warm: Option<Warm>,
+    /// The last episode-start solution for each of the most recent goals, newest first (at
+    /// most [`WARM_GOALS`]): tasks that come back to a goal (campus-random) start warm.
+    warm: Vec<Warm>,
     /// Every solve's wall time.
     pub(crate) times: SolveTimes,
 }
@@ -156,8 +162,8 @@ fn goal_mask(cas: &Cas<'_>) -> Vec<bool> {
 impl Planner {
     /// Plans an episode: refills the last model when κ and the goals are unchanged (the
     /// sparsity pattern is then the same, since estimators keep λ̂ strictly inside (0, 1)),
-    /// else compiles; solves warm from the last episode-start solution when the goals are the
-    /// same (the old values are then a meaningful hint), cold otherwise.
+    /// else compiles; solves warm from the last episode-start solution for the same goals (values
+    /// for other goals are no hint), cold for a goal not seen among the last [`WARM_GOALS`].
     pub fn plan_episode(
         &mut self,
         cas: &Cas<'_>,
@@ -189,7 +195,7 @@ impl Planner {
             .as_ref()
             .expect("both branches above leave `self.compiled` set")
             .model;
-        let hint = self.warm.as_ref().filter(|w| w.goals == goals);
+        let hint = self.warm.iter().find(|w| w.goals == goals);
         let warm = WarmStart {
             values: hint.map(|w| w.values.as_slice()),
             policy: hint.map(|w| w.policy.as_slice()),
@@ -205,11 +211,16 @@ impl Planner {
         } else {
             self.times.cold.push(seconds);
         }
-        self.warm = Some(Warm {
-            goals,
-            values: solution.values.clone(),
-            policy: solution.policy.clone(),
-        });
+        self.warm.retain(|w| w.goals != goals);
+        self.warm.truncate(WARM_GOALS - 1);
+        self.warm.insert(
+            0,
+            Warm {
+                goals,
+                values: solution.values.clone(),
+                policy: solution.policy.clone(),
+            },
+        );
         Ok((solution, how))
     }
 }

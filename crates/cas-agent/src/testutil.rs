@@ -155,6 +155,12 @@ pub fn door_with_tau(override_effect: OverrideEffect) -> Fixture {
 
 /// A corridor of `n` floor states, `go` moves one step; the last is the goal.
 pub fn corridor(n: usize) -> Fixture {
+    corridor_with_goals(n, &[n - 1])
+}
+
+/// [`corridor`] with the goals at the indices `goals` (the last state must be one of them, so
+/// every state reaches a goal).
+pub fn corridor_with_goals(n: usize, goals: &[usize]) -> Fixture {
     let mut b = DomainBuilder::new("corridor", ["go", "open"], schema());
     let floor = [("kind", "floor"), ("color", "none")];
     let states: Vec<StateId> = (0..n)
@@ -163,7 +169,9 @@ pub fn corridor(n: usize) -> Fixture {
     for w in states.windows(2) {
         b.add_action(w[0], "go", 1.0, [(w[1], 1.0)]).unwrap();
     }
-    let dm = b.build(states[0], [states[n - 1]]).unwrap();
+    let dm = b
+        .build(states[0], goals.iter().map(|&k| states[k]))
+        .unwrap();
     parts(
         dm,
         HumanTransition::MostLikely,

@@ -11,7 +11,9 @@ use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use super::*;
-use crate::testutil::{Fixture, ScriptedHuman, config, corridor, door_with_tau, solver, two_doors};
+use crate::testutil::{
+    Fixture, ScriptedHuman, config, corridor, corridor_with_goals, door_with_tau, solver, two_doors,
+};
 use crate::{AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope};
 
 fn rng(seed: u64) -> ChaCha8Rng {
@@ -198,6 +200,31 @@ fn the_same_level_is_asked_again_in_the_next_episode() {
         (second.compilation, third.compilation),
         (Compilation::Refilled, Compilation::Refilled)
     );
+}
+
+#[test]
+fn a_goal_seen_before_starts_warm_from_its_own_last_solution() {
+    let (far, near) = (corridor(6), corridor_with_goals(6, &[4, 5]));
+    let kappa0 = far.kappa0(&["unsupervised"]);
+    let mut agent = Agent::new(kappa0, far.estimator(), config(Exploration::Off));
+    let mut human = ScriptedHuman::default();
+    let costs: Vec<f64> = [&far, &near, &far, &near, &near]
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let log = agent
+                .run_episode(&f.world(), &mut human, &mut rng(k as u64))
+                .unwrap();
+            log.expected_cost
+        })
+        .collect();
+    // Only the first episode for each goal set is cold: the next ones find that goal's hint,
+    // although another goal was solved in between.
+    let times = agent.solve_times();
+    assert_eq!((times.cold.len(), times.warm.len()), (2, 3));
+    assert!(times.replan.is_empty());
+    assert!((costs[0] - costs[2]).abs() < 1e-6 && (costs[1] - costs[3]).abs() < 1e-6);
+    assert!(costs[1] < costs[0] - 0.5);
 }
 
 #[test]
