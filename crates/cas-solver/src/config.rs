@@ -134,6 +134,76 @@ impl FromStr for Unreachable {
     }
 }
 
+/// Which states a solve computes values for.
+///
+/// ```
+/// use cas_solver::{solve, Envelope, SolverConfig, SparseSsp};
+/// use cas_ssp::generate::GridWorld;
+///
+/// let grid = GridWorld { width: 30, height: 30, slip: 0.1 };
+/// let model = SparseSsp::compile(&grid).unwrap();
+/// let full = solve(&model, &SolverConfig::default()).unwrap();
+/// let cfg = SolverConfig { envelope: Envelope::Greedy, ..SolverConfig::default() };
+/// let lao = solve(&model, &cfg).unwrap();
+/// let s0 = model.initial_state();
+/// // The same V(s₀) within both proven bounds, from the states the greedy policy reaches.
+/// assert!((lao.value(s0) - full.value(s0)).abs() <= lao.precision_bound + full.precision_bound);
+/// let solved = lao.envelope.as_ref().unwrap();
+/// assert!(solved[s0.index()] && lao.policy[s0.index()].is_some());
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Envelope {
+    /// Every state (unless [`SolverConfig::restrict_to_reachable`] is set).
+    #[default]
+    All,
+    /// The states reachable from s₀ under any policy (what `restrict_to_reachable` does).
+    Reachable,
+    /// LAO*-style: only the states the greedy policy reaches from s₀. The solver expands
+    /// states from s₀ as the greedy policy of the current envelope reaches them (fringe states
+    /// valued at an admissible lower bound), re-solves the envelope with the configured method,
+    /// and stops when the greedy policy's reachable set contains no fringe state; that policy
+    /// is then evaluated on its closed reachable set for the upper side of the bound.
+    /// `Solution::envelope` marks the states reached (plus the goals and, under
+    /// [`Unreachable::Infinite`], the infinite states in reach), whose values carry
+    /// `precision_bound`; other values are NaN. The qualitative precomputation still covers
+    /// every state reachable from s₀, so errors are those of [`Envelope::Reachable`].
+    Greedy,
+}
+
+impl Envelope {
+    /// Every variant, in documentation order.
+    pub const ALL: [Envelope; 3] = [Envelope::All, Envelope::Reachable, Envelope::Greedy];
+
+    /// The name accepted by [`FromStr`]: `all`, `reachable` or `greedy`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Envelope::All => "all",
+            Envelope::Reachable => "reachable",
+            Envelope::Greedy => "greedy",
+        }
+    }
+}
+
+impl fmt::Display for Envelope {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Envelope {
+    type Err = ParseNameError;
+    fn from_str(s: &str) -> Result<Envelope, ParseNameError> {
+        Envelope::ALL
+            .into_iter()
+            .find(|e| e.name() == s)
+            .ok_or_else(|| ParseNameError {
+                what: "envelope",
+                given: s.to_string(),
+                expected: &["all", "reachable", "greedy"],
+            })
+    }
+}
+
 /// How to solve: plain data with public fields; [`SolverConfig::new`] fills the defaults.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverConfig {
@@ -149,8 +219,11 @@ pub struct SolverConfig {
     /// States from which the goal cannot be reached with probability 1.
     pub unreachable: Unreachable,
     /// Solve only the states reachable from s₀ (under any policy). Values of other states are
-    /// then NaN and `Solution::envelope` marks the solved ones.
+    /// then NaN and `Solution::envelope` marks the solved ones. The same as
+    /// [`Envelope::Reachable`] (kept for existing callers); ignored under [`Envelope::Greedy`].
     pub restrict_to_reachable: bool,
+    /// Which states to solve: all, the reachable ones, or those the greedy policy reaches.
+    pub envelope: Envelope,
     /// Number of Gauss–Seidel blocks (the unit of parallelism of Gauss–Seidel sweeps); 0 picks
     /// one from the model size. The partition depends on this and the model only, never on the
     /// thread count, so results are bit-identical for any number of threads.
@@ -164,7 +237,7 @@ pub struct SolverConfig {
 
 impl SolverConfig {
     /// `method` at absolute `precision`, with the defaults for everything else:
-    /// 1 000 000 iterations, `Unreachable::Error`, the whole model, automatic blocks, LU up to
+    /// 1 000 000 iterations, `Unreachable::Error`, the whole model (`Envelope::All`), automatic blocks, LU up to
     /// 200 000 states and a profile of 10⁷ (a 10⁴-state grid is about 10⁶, a 10⁵-state grid
     /// 3·10⁷).
     pub fn new(method: Method, precision: f64) -> SolverConfig {
@@ -174,10 +247,19 @@ impl SolverConfig {
             max_iterations: 1_000_000,
             unreachable: Unreachable::Error,
             restrict_to_reachable: false,
+            envelope: Envelope::All,
             gauss_seidel_blocks: 0,
             lu_max_states: 200_000,
             lu_max_profile: 10_000_000,
         }
+    }
+}
+
+impl SolverConfig {
+    /// Whether the solve is restricted to the states reachable from s₀ under any policy.
+    pub(crate) fn reachable_only(&self) -> bool {
+        self.envelope == Envelope::Reachable
+            || (self.envelope == Envelope::All && self.restrict_to_reachable)
     }
 }
 
@@ -229,7 +311,16 @@ mod tests {
             "inf".parse::<Unreachable>().unwrap_err().to_string(),
             "unknown unreachable policy `inf`; expected one of: error, infinite"
         );
+        for e in Envelope::ALL {
+            assert_eq!(e.name().parse::<Envelope>().unwrap(), e);
+            assert_eq!(e.to_string(), e.name());
+        }
+        assert_eq!(
+            "lao".parse::<Envelope>().unwrap_err().to_string(),
+            "unknown envelope `lao`; expected one of: all, reachable, greedy"
+        );
         let c = SolverConfig::default();
+        assert_eq!(c.envelope, Envelope::All);
         assert_eq!((c.method, c.precision), (Method::IntervalIteration, 1e-6));
     }
 }

@@ -19,6 +19,7 @@
 //!   public items of this crate); faer is only used for sparse LU in policy evaluation.
 
 mod config;
+mod envelope;
 mod kernel;
 mod lu;
 mod methods;
@@ -28,7 +29,7 @@ mod solution;
 mod solve;
 mod work;
 
-pub use config::{Method, ParseNameError, SolverConfig, Unreachable, WarmStart};
+pub use config::{Envelope, Method, ParseNameError, SolverConfig, Unreachable, WarmStart};
 pub use model::{CompileError, ROW_SUM_TOLERANCE, SparseSsp};
 pub use solution::{Solution, SolveError, Stats};
 pub use solve::{solve, solve_warm};

@@ -31,6 +31,9 @@ pub struct Stats {
     /// tried before sweeping (0 if it had no policy hint). When they reached the precision,
     /// `iterations` counts them instead of sweeps.
     pub warm_policy_rounds: u64,
+    /// Solves of the envelope (under `Envelope::Greedy`; 0 otherwise). `work_states` and
+    /// `work_rows` are then the expanded states and their rows in the last one.
+    pub envelope_solves: u64,
 }
 
 /// A solved SSP.

@@ -6,12 +6,13 @@ use std::sync::{Mutex, TryLockError};
 
 use cas_ssp::StateId;
 
+use crate::envelope;
 use crate::methods::{self, Outcome, WarmPolicy};
 use crate::model::SparseSsp;
 use crate::qual::{self, NONE, Qualitative};
 use crate::solution::Stats;
 use crate::work::Work;
-use crate::{Method, Solution, SolveError, SolverConfig, Unreachable, WarmStart};
+use crate::{Envelope, Method, Solution, SolveError, SolverConfig, Unreachable, WarmStart};
 
 /// Solves `m` from scratch. See [`solve_warm`].
 pub fn solve(m: &SparseSsp, cfg: &SolverConfig) -> Result<Solution, SolveError> {
@@ -70,6 +71,9 @@ fn solve_in_pool(
                 reason: format!("the {what} have {len} entries but the model has {n} states"),
             });
         }
+    }
+    if cfg.envelope == Envelope::Greedy {
+        return envelope::solve_greedy(m, cfg, warm);
     }
     let mut local = None;
     let mut guard = match m.cache.0.try_lock() {
@@ -321,7 +325,7 @@ fn run(
 }
 
 /// States reachable from s₀ under some policy.
-fn reachable(m: &SparseSsp) -> Vec<bool> {
+pub(crate) fn reachable(m: &SparseSsp) -> Vec<bool> {
     let mut seen = vec![false; m.n_states()];
     let s0 = m.initial.index();
     seen[s0] = true;
@@ -365,12 +369,12 @@ pub(crate) struct Prepared {
 
 impl Prepared {
     fn new(m: &SparseSsp, cfg: &SolverConfig) -> Prepared {
-        let scope = cfg.restrict_to_reachable.then(|| reachable(m));
+        let scope = cfg.reachable_only().then(|| reachable(m));
         let q = qual::qualitative(m, scope.as_deref());
         let mecs = qual::zero_cost_mecs(m, &q);
         let w = Work::build(m, &q, mecs.as_ref(), cfg.gauss_seidel_blocks);
         Prepared {
-            restrict: cfg.restrict_to_reachable,
+            restrict: cfg.reachable_only(),
             initial: m.initial.index(),
             blocks: cfg.gauss_seidel_blocks,
             scope,
@@ -387,7 +391,7 @@ impl Prepared {
     /// must be rebuilt (other settings, another initial state for a restricted solve, or a
     /// changed zero pattern of the costs).
     fn refresh(&mut self, m: &SparseSsp, cfg: &SolverConfig) -> bool {
-        if self.restrict != cfg.restrict_to_reachable
+        if self.restrict != cfg.reachable_only()
             || self.blocks != cfg.gauss_seidel_blocks
             || (self.restrict && self.initial != m.initial.index())
         {

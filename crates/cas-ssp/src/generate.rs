@@ -350,3 +350,42 @@ mod tests {
         );
     }
 }
+
+/// `model` with another initial state: for instances whose start is not the generator's (a
+/// grid started next to its goal, to measure envelope solves).
+///
+/// ```
+/// use cas_ssp::generate::{GridWorld, StartAt};
+/// use cas_ssp::{Ssp, StateId};
+/// let grid = GridWorld { width: 10, height: 10, slip: 0.1 };
+/// let near = StartAt { model: grid, initial: StateId::new(88) };
+/// assert_eq!(near.initial_state(), StateId::new(88));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartAt<M> {
+    /// The model.
+    pub model: M,
+    /// Its initial state in place of `model.initial_state()`.
+    pub initial: StateId,
+}
+
+impl<M: Ssp> Ssp for StartAt<M> {
+    fn n_states(&self) -> usize {
+        self.model.n_states()
+    }
+    fn initial_state(&self) -> StateId {
+        self.initial
+    }
+    fn is_goal(&self, s: StateId) -> bool {
+        self.model.is_goal(s)
+    }
+    fn actions(&self, s: StateId, acc: &mut Vec<ActionId>) {
+        self.model.actions(s, acc)
+    }
+    fn successors(&self, s: StateId, a: ActionId, acc: &mut Vec<Successor>) {
+        self.model.successors(s, a, acc)
+    }
+    fn cost(&self, s: StateId, a: ActionId) -> f64 {
+        self.model.cost(s, a)
+    }
+}
