@@ -58,6 +58,10 @@ struct SolveArgs {
     /// The requested absolute precision.
     #[arg(long, default_value_t = 1e-6)]
     precision: f64,
+    /// Which states to solve: all, reachable (from the initial state under any policy) or
+    /// greedy (LAO*: only those the greedy policy reaches; other values are NaN).
+    #[arg(long, default_value = "all")]
+    envelope: cas_solver::Envelope,
     /// Solver threads (default: one per core).
     #[arg(long)]
     threads: Option<usize>,
@@ -100,6 +104,7 @@ fn solve(args: SolveArgs) -> anyhow::Result<()> {
                 goal_label: args.goal_label,
                 method: args.method,
                 precision: args.precision,
+                envelope: args.envelope,
                 threads: args.threads,
                 values_out: args.values_out,
                 unreachable: args.unreachable,
@@ -122,6 +127,7 @@ fn solve(args: SolveArgs) -> anyhow::Result<()> {
             lambda: args.lambda,
             method: args.method,
             precision: args.precision,
+            envelope: args.envelope,
             threads: args.threads,
         },
     )

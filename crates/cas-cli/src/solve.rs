@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail, ensure};
 use cas_explicit::ExplicitMdp;
-use cas_solver::{Method, SolveError, SolverConfig, SparseSsp, Unreachable};
+use cas_solver::{Envelope, Method, SolveError, SolverConfig, SparseSsp, Unreachable};
 
 /// How to solve an explicit model.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,6 +26,8 @@ pub struct ExplicitSolve {
     pub method: Method,
     /// The requested absolute precision.
     pub precision: f64,
+    /// Which states to solve.
+    pub envelope: Envelope,
     /// Threads of the solver's pool (default: one per core).
     pub threads: Option<usize>,
     /// Where to write one value per state, one per line, in state order.
@@ -37,7 +39,9 @@ pub struct ExplicitSolve {
 /// Reads, compiles and solves `tra` with `opts`; prints one JSON object with initial_value,
 /// n_states, n_choices, n_transitions (of the compiled model: goal states have no rows),
 /// file_choices, file_transitions (as in the `.tra` file, Storm's statistics), method,
-/// iterations, precision_bound, build_seconds (parse + compile) and solve_seconds. Infinite
+/// iterations, precision_bound, build_seconds (parse + compile), solve_seconds, envelope,
+/// solved_states (states with a value; the others are NaN, written as `NaN` by
+/// `--values-out`) and work_states (states the method iterated). Infinite
 /// numbers (an unreachable goal under `--unreachable infinite`, an unprovable bound) are
 /// printed as `null`.
 pub fn run(tra: &Path, opts: &ExplicitSolve) -> anyhow::Result<()> {
@@ -64,6 +68,7 @@ pub fn run(tra: &Path, opts: &ExplicitSolve) -> anyhow::Result<()> {
         let build_seconds = t0.elapsed().as_secs_f64();
         let cfg = SolverConfig {
             unreachable: opts.unreachable,
+            envelope: opts.envelope,
             ..SolverConfig::new(opts.method, opts.precision)
         };
         let t1 = Instant::now();
@@ -91,6 +96,11 @@ pub fn run(tra: &Path, opts: &ExplicitSolve) -> anyhow::Result<()> {
             "threads": threads,
             "build_seconds": build_seconds,
             "solve_seconds": solve_seconds,
+            "envelope": opts.envelope.name(),
+            "solved_states": sol.envelope.as_ref().map_or(model.n_states(), |e| {
+                e.iter().filter(|&&b| b).count()
+            }),
+            "work_states": sol.stats.work_states,
         });
         Ok((report, sol.values))
     })?;

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use cas_experiment::{DomainBundle, Lambda};
-use cas_solver::{Method, SolverConfig};
+use cas_solver::{Envelope, Method, SolverConfig};
 
 /// λ for a domain-directory solve, as a command-line value.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -27,20 +27,25 @@ pub struct DomainSolve {
     pub method: Method,
     /// The precision.
     pub precision: f64,
+    /// Which states to solve.
+    pub envelope: Envelope,
     /// Threads of the solver's pool (default: one per core).
     pub threads: Option<usize>,
 }
 
 /// Composes the CAS of the domain directory `dir` and solves it; prints one JSON object
 /// (initial_value, n_states, n_choices, n_transitions, method, iterations, precision_bound,
-/// build_seconds, solve_seconds).
+/// build_seconds, solve_seconds, envelope, solved_states, work_states).
 pub fn run(dir: &Path, opts: &DomainSolve) -> anyhow::Result<()> {
     let bundle = DomainBundle::load_dir(dir)?;
     let lambda = match opts.lambda {
         LambdaArg::Uniform => Lambda::Uniform,
         LambdaArg::Truth => Lambda::Truth,
     };
-    let cfg = SolverConfig::new(opts.method, opts.precision);
+    let cfg = SolverConfig {
+        envelope: opts.envelope,
+        ..SolverConfig::new(opts.method, opts.precision)
+    };
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = opts.threads {
         anyhow::ensure!(n >= 1, "--threads must be at least 1");

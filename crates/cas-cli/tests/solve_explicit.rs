@@ -183,6 +183,11 @@ fn bad_arguments_and_files_fail_with_a_message() {
     let f = Files::new(TRA, LAB, TREW);
     let err = failure(&f.solve(&["--method", "newton"]));
     assert!(err.contains("unknown method `newton`"), "{err}");
+    let err = failure(&f.solve(&["--envelope", "lao"]));
+    assert!(
+        err.contains("unknown envelope `lao`; expected one of: all, reachable, greedy"),
+        "{err}"
+    );
     let err = failure(&f.solve(&["--unreachable", "maybe"]));
     assert!(err.contains("unknown unreachable policy `maybe`"), "{err}");
     let err = failure(&f.solve(&["--precision", "0"]));
@@ -212,4 +217,42 @@ fn bad_arguments_and_files_fail_with_a_message() {
     // A goal label the .lab file does not declare is named.
     let unknown_goal = failure(&f.solve(&["--goal-label", "target"]));
     assert!(unknown_goal.contains("target"), "{unknown_goal}");
+}
+
+#[test]
+fn every_envelope_gives_ten_thirds_and_says_how_many_states_it_solved() {
+    let f = Files::new(TRA, LAB, TREW);
+    for (envelope, solved) in [("all", 3), ("reachable", 3), ("greedy", 3)] {
+        let v = json(&f.solve(&["--envelope", envelope, "--precision", "1e-9"]));
+        assert!(
+            (v["initial_value"].as_f64().unwrap() - 10.0 / 3.0).abs() < 1e-8,
+            "{v}"
+        );
+        assert_eq!(v["envelope"], envelope);
+        assert_eq!(v["solved_states"], solved, "{v}");
+        assert_eq!(v["work_states"], 2, "{v}");
+        assert!(v["precision_bound"].as_f64().unwrap() <= 1e-8, "{v}");
+    }
+    // State 1 loops on itself and state 3 only reaches it; s0 reaches the goal directly, so
+    // the greedy solve leaves both unsolved (NaN in --values-out).
+    let tra = "mdp\n0 0 2 1\n1 0 1 1\n2 0 2 1\n3 0 1 1\n";
+    let f = Files::new(tra, LAB, "0 0 2 2\n1 0 1 1\n3 0 1 1\n");
+    let out = f.path("v");
+    let v = json(&f.solve(&[
+        "--envelope",
+        "greedy",
+        "--values-out",
+        out.to_str().unwrap(),
+    ]));
+    assert_eq!(v["initial_value"], 2.0);
+    assert_eq!(v["solved_states"], 2, "{v}");
+    let lines: Vec<String> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(lines, ["2", "NaN", "0", "NaN"]);
+    // A full solve of the same model fails on the dead ends.
+    let err = failure(&f.solve(&[]));
+    assert!(err.contains("no policy reaches the goal"), "{err}");
 }

@@ -185,6 +185,12 @@ pub struct SolveReport {
     pub build_seconds: f64,
     /// Seconds to solve it.
     pub solve_seconds: f64,
+    /// The envelope (`all`, `reachable` or `greedy`).
+    pub envelope: String,
+    /// States with a solved value: every state, or those `Solution::envelope` marks.
+    pub solved_states: usize,
+    /// States of the reduced model the method iterated (under `greedy`: the expanded ones).
+    pub work_states: usize,
 }
 
 /// Composes the CAS of `bundle` with `lambda` and solves it with `cfg` on the current rayon
@@ -215,5 +221,11 @@ pub fn solve_domain(
         precision_bound: sol.precision_bound,
         build_seconds,
         solve_seconds,
+        envelope: cfg.envelope.name().to_string(),
+        solved_states: sol
+            .envelope
+            .as_ref()
+            .map_or(model.n_states(), |e| e.iter().filter(|&&b| b).count()),
+        work_states: sol.stats.work_states,
     })
 }

@@ -14,9 +14,9 @@
 //!    with the configured method: every row of an expanded state is kept, and a fringe
 //!    successor t becomes an exit with the terminal cost h(t) folded into the row cost.
 //!
-//! **Why the result is proven.** h is admissible (h ≤ V*: every trajectory from t to the goal
-//! takes at least `layer(t)` steps over rows that keep the goal reachable, each costing at
-//! least the cheapest such row), and the envelope SSP with exit costs h ≤ V* has value
+//! **Why the result is proven.** h is admissible (h ≤ V*: it is the deterministic
+//! shortest-path cost to the goal over the rows that keep the goal reachable, and every
+//! trajectory that reaches the goal pays at least that), and the envelope SSP with exit costs h ≤ V* has value
 //! V_env ≤ V* on its states (the optimal policy of the full model, stopped at the fringe,
 //! pays at most V* there). So `v − bound_env ≤ V*`. At the end the greedy policy π is closed
 //! on the set R it reaches from s₀ (no fringe state is reached), so its value on R does not
@@ -25,9 +25,10 @@
 //! those two bounds and `precision_bound` their half-width.
 //!
 //! The qualitative precomputation runs once over the states reachable from s₀ under any policy
-//! (graph work only, no arithmetic): it gives the same errors as [`Envelope::Reachable`], the
-//! rows to keep (those that keep the goal reachable with probability 1) and the BFS layers h
-//! is built from.
+//! (graph work only): it gives the same errors as [`Envelope::Reachable`] and the rows to keep
+//! (those that keep the goal reachable with probability 1); h is a Dijkstra pass over them,
+//! run only as far as the states it is asked about.
+//! Both are once per solve, not per round.
 
 use cas_ssp::{ActionId, StateId};
 
@@ -41,12 +42,21 @@ use crate::{Envelope, Method, Solution, SolveError, SolverConfig, Unreachable, W
 /// The fewest states one round may expand before the envelope is solved again.
 const MIN_BUDGET: usize = 16;
 
+/// Backups of a fringe-free greedy graph stop (and the envelope is solved) once they change no
+/// value by more than this times max(1, |V(s₀)|), ...
+const CHEAP_TOLERANCE: f64 = 1e-9;
+
+/// ... or after this many state backups in a row (on a large cyclic greedy graph they converge
+/// slowly, and the envelope solve is then the cheaper way; on a CAS's small, nearly acyclic
+/// greedy graph they usually settle first, which saves envelope solves).
+const MAX_CHEAP_BACKUPS: usize = 200_000;
+
 /// The search state: the envelope, its current values and policy, and the heuristic's inputs.
 struct Lao<'a> {
     m: &'a SparseSsp,
     q: Qualitative,
-    /// The cheapest row that keeps the goal reachable with probability 1 (h's step cost).
-    c_min: f64,
+    /// The admissible lower bound h ≤ V*, computed on demand.
+    h: std::cell::RefCell<ShortestPaths>,
     /// Per state: its index in the envelope, or [`NONE`].
     local: Vec<u32>,
     /// Envelope index → state, in expansion order.
@@ -76,19 +86,9 @@ impl Sub {
 }
 
 impl<'a> Lao<'a> {
-    /// The admissible lower bound h(t) ≤ V*(t) of a proper non-goal state: the larger of
-    /// `layer(t)·c_min` and the cheapest allowed row of t (one step is always needed).
+    /// The admissible lower bound h(t) ≤ V*(t) (see [`ShortestPaths`]).
     fn h(&self, t: usize) -> f64 {
-        if self.m.goal[t] {
-            return 0.0;
-        }
-        let one_step = self
-            .m
-            .rows(StateId::new(t))
-            .filter(|&r| self.q.allowed[r])
-            .map(|r| self.m.csr.cost[r])
-            .fold(f64::INFINITY, f64::min);
-        (f64::from(self.q.layer[t]) * self.c_min).max(one_step)
+        self.h.borrow_mut().get(self.m, &self.q, t)
     }
 
     /// The current estimate of V*(t): 0 at goals, the envelope's value, or h on the fringe.
@@ -105,6 +105,11 @@ impl<'a> Lao<'a> {
     /// The allowed row of `s` with the least one-step lookahead on the current estimates
     /// (the first on ties).
     fn lookahead(&self, s: usize) -> u32 {
+        self.backup_of(s).1
+    }
+
+    /// The least one-step lookahead of `s` on the current estimates and its row.
+    fn backup_of(&self, s: usize) -> (f64, u32) {
         let m = self.m;
         let mut best = (f64::INFINITY, NONE);
         for r in m.rows(StateId::new(s)).filter(|&r| self.q.allowed[r]) {
@@ -120,7 +125,26 @@ impl<'a> Lao<'a> {
             }
         }
         debug_assert!(best.1 != NONE, "a proper state has an allowed row");
-        best.1
+        best
+    }
+
+    /// One Bellman backup of each expanded state of a walk, last seen first (ILAO*: a cheap
+    /// update of the greedy graph between two envelope solves).
+    /// Returns the largest change.
+    fn backup(&mut self, walked: &[u32]) -> f64 {
+        let mut change = 0.0f64;
+        for &s in walked.iter().rev() {
+            let s = s as usize;
+            if self.m.goal[s] || self.local[s] == NONE {
+                continue;
+            }
+            let (v, r) = self.backup_of(s);
+            let i = self.local[s] as usize;
+            change = change.max((v - self.val[i]).abs());
+            self.val[i] = v;
+            self.pol[i] = r;
+        }
+        change
     }
 
     fn expand(&mut self, s: usize, start: f64) {
@@ -277,6 +301,110 @@ impl SubBuilder {
     }
 }
 
+/// A heap entry of [`ShortestPaths`]: (distance, state), ordered by distance then state, so
+/// ties break the same way on every run.
+#[derive(PartialEq)]
+struct Entry(f64, u32);
+
+impl Eq for Entry {}
+
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Entry) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl Ord for Entry {
+    fn cmp(&self, o: &Entry) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))
+    }
+}
+
+/// The deterministic shortest-path cost to the goal over the allowed rows (a row costs its cost
+/// and leads to its cheapest successor), by Dijkstra backward from the goals, run lazily: only
+/// as far as the states asked about, so a start near the goal settles a small ball around it.
+/// It is a lower bound on V*: every trajectory that reaches the goal pays at least the costs
+/// along some path of the support. +∞ for states without an allowed path (not proper).
+struct ShortestPaths {
+    /// Allowed rows by successor: `rows[start[t]..start[t + 1]]`.
+    start: Vec<usize>,
+    rows: Vec<u32>,
+    d: Vec<f64>,
+    done: Vec<bool>,
+    /// A row is relaxed once, from its first settled (hence cheapest) successor.
+    relaxed: Vec<bool>,
+    heap: std::collections::BinaryHeap<std::cmp::Reverse<Entry>>,
+}
+
+impl ShortestPaths {
+    fn new(m: &SparseSsp, q: &Qualitative) -> ShortestPaths {
+        let n = m.n_states();
+        let mut start = vec![0usize; n + 1];
+        for r in (0..m.n_choices()).filter(|&r| q.allowed[r]) {
+            for &t in &m.csr.col[m.nz(r)] {
+                start[t as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut rows = vec![0u32; start[n]];
+        for r in (0..m.n_choices()).filter(|&r| q.allowed[r]) {
+            for &t in &m.csr.col[m.nz(r)] {
+                rows[fill[t as usize]] = r as u32;
+                fill[t as usize] += 1;
+            }
+        }
+        let mut d = vec![f64::INFINITY; n];
+        let mut heap = std::collections::BinaryHeap::new();
+        for s in (0..n).filter(|&s| m.goal[s]) {
+            d[s] = 0.0;
+            heap.push(std::cmp::Reverse(Entry(0.0, s as u32)));
+        }
+        ShortestPaths {
+            start,
+            rows,
+            d,
+            done: vec![false; n],
+            relaxed: vec![false; m.n_choices()],
+            heap,
+        }
+    }
+
+    /// The distance of `t`, settling states until it is final.
+    fn get(&mut self, m: &SparseSsp, q: &Qualitative, t: usize) -> f64 {
+        while !self.done[t] {
+            let Some(std::cmp::Reverse(Entry(du, u))) = self.heap.pop() else {
+                break;
+            };
+            let u = u as usize;
+            if self.done[u] {
+                continue;
+            }
+            self.done[u] = true;
+            for &r in &self.rows[self.start[u]..self.start[u + 1]] {
+                let r = r as usize;
+                if self.relaxed[r] {
+                    continue;
+                }
+                self.relaxed[r] = true;
+                let s = q.owner[r] as usize;
+                let cand = m.csr.cost[r] + du;
+                if !self.done[s] && cand < self.d[s] {
+                    self.d[s] = cand;
+                    self.heap.push(std::cmp::Reverse(Entry(cand, s as u32)));
+                }
+            }
+        }
+        if self.done[t] {
+            self.d[t]
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
 fn add_stats(acc: &mut Stats, s: &Stats) {
     acc.bound_sweeps += s.bound_sweeps;
     acc.lu_evaluations += s.lu_evaluations;
@@ -375,14 +503,11 @@ pub(crate) fn solve_greedy(
         };
         return Ok(assemble(m, cfg, &scope, &q, solved, stats));
     }
-    let c_min = (0..m.n_choices())
-        .filter(|&r| q.allowed[r])
-        .map(|r| m.csr.cost[r])
-        .fold(f64::INFINITY, f64::min);
+    let h = std::cell::RefCell::new(ShortestPaths::new(m, &q));
     let mut lao = Lao {
         m,
         q,
-        c_min,
+        h,
         local: vec![NONE; n],
         order: Vec::new(),
         val: Vec::new(),
@@ -398,12 +523,31 @@ pub(crate) fn solve_greedy(
     };
     let mut iterations = 0u64;
     let mut env_bound = f64::INFINITY;
+    // Between envelope solves the greedy graph is grown and updated by cheap backups; the
+    // envelope is solved only when those leave no fringe state in reach, and the search ends
+    // when the solved policy reaches none either.
+    let mut solved = false;
+    let mut cheap_backups = 0;
     let reached = loop {
         let budget = lao.order.len().max(MIN_BUDGET);
         let (hit, reached) = lao.walk(budget, warm.values);
-        if !hit {
+        if hit {
+            solved = false;
+            lao.backup(&reached);
+            continue;
+        }
+        if solved {
             break reached;
         }
+        // Not worth an envelope solve while cheap backups still move the values a lot
+        // (ILAO*'s residual test, loosely: the solve below is what makes the result exact).
+        let scale = lao.val[lao.local[s0] as usize].abs().max(1.0);
+        if cheap_backups < MAX_CHEAP_BACKUPS && lao.backup(&reached) > CHEAP_TOLERANCE * scale {
+            cheap_backups += reached.len();
+            continue;
+        }
+        cheap_backups = 0;
+        solved = true;
         let sub = lao.envelope_model();
         let k = lao.order.len();
         let mut hint_v = lao.val.clone();
@@ -825,9 +969,11 @@ mod tests {
             slip: 0.1,
         })
         .unwrap();
+        // Value iteration to a residual far below what the cheap backups leave.
         let c = SolverConfig {
-            max_iterations: 2,
-            ..cfg(Envelope::Greedy, 1e-9)
+            max_iterations: 1,
+            method: Method::ValueIteration,
+            ..cfg(Envelope::Greedy, 1e-13)
         };
         match crate::solve(&m, &c) {
             Err(SolveError::NotConverged { partial, .. }) => {
