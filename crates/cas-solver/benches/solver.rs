@@ -6,13 +6,17 @@
 //!   bytes moved (12·nnz + 16·rows + 24·states), 1 and 2 threads;
 //! - `solve`: whole solves by method, size and thread count;
 //! - `warm`: re-solve after a 1% change of every probability: cold (a never-solved model) vs
-//!   warm (right after `refill`, from the previous solution).
+//!   warm (right after `refill`, from the previous solution);
+//! - `envelope`: full against LAO* envelope solves (`Envelope::Greedy`) on a grid started near
+//!   and far from the goal.
 
 use std::cell::RefCell;
 use std::hint::black_box;
 
-use cas_solver::{Method, SolverConfig, SparseSsp, Unreachable, WarmStart, solve, solve_warm};
-use cas_ssp::generate::{GridWorld, RandomMdp};
+use cas_solver::{
+    Envelope, Method, SolverConfig, SparseSsp, Unreachable, WarmStart, solve, solve_warm,
+};
+use cas_ssp::generate::{GridWorld, RandomMdp, StartAt};
 use cas_ssp::{ActionId, Ssp, StateId, Successor};
 use criterion::{
     BatchSize, BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
@@ -248,5 +252,46 @@ fn warm(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bandwidth, sweep, solves, warm);
+/// Full against LAO* envelope solves (`Envelope::Greedy`), cold (a never-solved clone per
+/// iteration, so neither uses the structure cache), on a 100×100 grid started 4 moves from
+/// the goal (with and without slip) and in the far corner.
+fn envelope(c: &mut Criterion) {
+    let mut g = c.benchmark_group("envelope");
+    g.sample_size(10);
+    let p = pool(2);
+    let side = 100;
+    let near = (side - 3) * side + (side - 3);
+    for (name, slip, initial) in [
+        ("grid_10000_near_noslip", 0.0, near),
+        ("grid_10000_near", 0.1, near),
+        ("grid_10000_far", 0.1, 0),
+    ] {
+        let grid = GridWorld {
+            width: side,
+            height: side,
+            slip,
+        };
+        let m = SparseSsp::compile(&StartAt {
+            model: grid,
+            initial: StateId::new(initial),
+        })
+        .unwrap();
+        for envelope in [Envelope::All, Envelope::Greedy] {
+            let cfg = SolverConfig {
+                envelope,
+                ..SolverConfig::new(Method::IntervalIteration, 1e-6)
+            };
+            g.bench_function(format!("{name}_{envelope}_2t"), |bench| {
+                bench.iter_batched(
+                    || m.clone(),
+                    |fresh| p.install(|| black_box(solve(&fresh, &cfg).unwrap())),
+                    BatchSize::LargeInput,
+                )
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bandwidth, sweep, solves, warm, envelope);
 criterion_main!(benches);

@@ -542,7 +542,8 @@ pub(crate) fn solve_greedy(
         // Not worth an envelope solve while cheap backups still move the values a lot
         // (ILAO*'s residual test, loosely: the solve below is what makes the result exact).
         let scale = lao.val[lao.local[s0] as usize].abs().max(1.0);
-        if cheap_backups < MAX_CHEAP_BACKUPS && lao.backup(&reached) > CHEAP_TOLERANCE * scale {
+        let settled = cheap_backups < MAX_CHEAP_BACKUPS;
+        if settled && lao.backup(&reached) > CHEAP_TOLERANCE * scale {
             cheap_backups += reached.len();
             continue;
         }
@@ -559,9 +560,12 @@ pub(crate) fn solve_greedy(
             })
             .collect();
         hint_p.push(None);
+        // Settled backups mean a policy that certified policy iteration usually proves at
+        // once (a CAS's nearly acyclic greedy graph); after the cap (a cyclic graph such as a
+        // slippery grid's) that attempt fails and only costs sweeps, so only values are given.
         let hints = WarmStart {
             values: Some(&hint_v),
-            policy: Some(&hint_p),
+            policy: settled.then_some(&hint_p[..]),
         };
         let sol = match solve_warm(&sub.model, &sub_cfg, &hints) {
             Ok(sol) => sol,
