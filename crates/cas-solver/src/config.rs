@@ -165,7 +165,8 @@ pub enum Envelope {
     /// is then evaluated on its closed reachable set for the upper side of the bound.
     /// `Solution::envelope` marks the states reached (plus the goals and, under
     /// [`Unreachable::Infinite`], the infinite states in reach), whose values carry
-    /// `precision_bound`; other values are NaN. The qualitative precomputation still covers
+    /// `precision_bound`; other values are NaN, and so are the Q-values of rows that lead
+    /// there (rows leading to states without a proper policy are +∞). The qualitative precomputation still covers
     /// every state reachable from s₀, so errors are those of [`Envelope::Reachable`].
     Greedy,
 }

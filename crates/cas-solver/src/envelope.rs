@@ -613,7 +613,12 @@ pub(crate) fn solve_greedy(
         env_bound = sol.precision_bound;
         for i in 0..k {
             lao.val[i] = sol.values[i];
-            lao.pol[i] = sub.orig_row(i, sol.policy[i]);
+            // Every envelope state is proper, so the solve gives each an action; the lookahead
+            // only keeps the walk and the chain below well defined if that ever changed.
+            lao.pol[i] = match sub.orig_row(i, sol.policy[i]) {
+                NONE => lao.lookahead(lao.order[i] as usize),
+                r => r,
+            };
         }
     };
 
@@ -1004,6 +1009,36 @@ mod tests {
             crate::solve(&m, &flag).unwrap(),
             crate::solve(&m, &variant).unwrap()
         );
+    }
+
+    #[test]
+    fn warm_hints_change_the_work_not_the_answer() {
+        let grid = GridWorld {
+            width: 30,
+            height: 30,
+            slip: 0.1,
+        };
+        let m = SparseSsp::compile(&grid).unwrap();
+        let c = cfg(Envelope::Greedy, 1e-9);
+        let cold = crate::solve(&m, &c).unwrap();
+        let full = crate::solve(&m, &cfg(Envelope::All, 1e-9)).unwrap();
+        // Good hints (the full solution) and bad ones (values far too high, no policy).
+        let high = vec![1e6; m.n_states()];
+        for hints in [
+            crate::WarmStart {
+                values: Some(&full.values),
+                policy: Some(&full.policy),
+            },
+            crate::WarmStart {
+                values: Some(&high),
+                policy: None,
+            },
+        ] {
+            let warm = crate::solve_warm(&m, &c, &hints).unwrap();
+            policy_reach(&m, &warm);
+            let bound = warm.precision_bound + cold.precision_bound;
+            assert!((warm.values[0] - cold.values[0]).abs() <= bound + 1e-12);
+        }
     }
 
     fn same_bits(x: &Solution, y: &Solution) {
