@@ -592,7 +592,8 @@ fn profile(w: &Work, pol: &[u32]) -> usize {
 }
 
 /// Evaluates `pol`: exactly by sparse LU when it fits, else by Gauss–Seidel from `start`
-/// (which, for a policy greedy for `start`, decreases monotonically) to residual `eta`.
+/// (which, for a policy greedy for `start`, decreases monotonically) to residual `eta`, over
+/// `rows` (the rows of `pol`, built here if `None`).
 fn evaluate(
     w: &Work,
     cfg: &SolverConfig,
@@ -600,6 +601,7 @@ fn evaluate(
     start: Option<&[f64]>,
     eta: f64,
     stats: &mut Stats,
+    rows: &mut Option<PolicyRows>,
 ) -> Result<(Vec<f64>, bool), SolveError> {
     let n = w.n();
     if n <= cfg.lu_max_states && profile(w, pol) <= cfg.lu_max_profile {
@@ -608,6 +610,25 @@ fn evaluate(
     }
     stats.iterative_evaluations += 1;
     let mut v = start.map_or_else(|| vec![0.0; n], <[f64]>::to_vec);
+    // Sweeps over the policy's rows copied out once read a third of the bytes of sweeps that
+    // pick the row out of the full matrix. Forward only: on a grid, alternating directions
+    // took about twice the sweeps to the same change.
+    if rows.is_none() {
+        *rows = PolicyRows::new(w, pol);
+    }
+    if let Some(pr) = rows {
+        let mut snap = Vec::new();
+        let mut sweeps = 0u64;
+        loop {
+            let res = policy_sweep(pr, &w.blocks.bounds, &mut v, &mut snap);
+            sweeps += 1;
+            if res <= eta || sweeps >= cfg.max_iterations {
+                break;
+            }
+        }
+        stats.evaluation_sweeps += sweeps;
+        return Ok((v, false));
+    }
     let rows_of = |s: usize| pol[s] as usize..pol[s] as usize + 1;
     let init = |c: f64| c;
     let stat = |a: f64, b: f64| change(a, b);
@@ -625,29 +646,37 @@ fn evaluate(
     Ok((v, false))
 }
 
-/// Policy iteration from the proper policy `pol`.
+/// Policy iteration from the proper policy `pol` and, for iterative evaluations, the start
+/// values `start` (e.g. a rough value-iteration result that `pol` is greedy for).
+///
+/// Iterative evaluations follow an optimistic schedule: each is only as tight as a thousandth
+/// of the largest gain the previous improvement step found (the values need only be good
+/// enough to pick the next policy), down to the final tolerance once the policy is stable;
+/// a stable policy whose values cannot yet be certified to ε is evaluated tighter, down to
+/// rounding, before PI gives up on ε.
 pub(crate) fn policy_iteration(
     w: &Work,
     cfg: &SolverConfig,
     mut pol: Vec<u32>,
+    start: Option<Vec<f64>>,
     stats: &mut Stats,
 ) -> Result<Outcome, SolveError> {
-    let eta = cfg.precision * 1e-3;
     let c_min = w.csr.cost.iter().copied().fold(f64::INFINITY, f64::min);
     let c_min = if c_min.is_finite() { c_min } else { 0.0 };
-    let mut v: Option<Vec<f64>> = None;
+    let scale_of = |v: &[f64]| v.iter().copied().fold(1.0f64, f64::max);
+    // Iterative evaluations must end as tight as the improvement threshold below, or the final
+    // bound cannot reach ε; never below rounding of the values, so they end.
+    let final_eta = |scale: f64| (cfg.precision * c_min / (16.0 * scale)).max(1e-14 * scale);
+    let mut eta = match &start {
+        Some(v) => final_eta(scale_of(v)).max(1e-4 * scale_of(v)),
+        None => cfg.precision * 1e-3,
+    };
+    let mut v: Option<Vec<f64>> = start;
+    let mut rows = None;
+    let mut last_bound = f64::INFINITY;
     let mut it = 0u64;
     loop {
-        // Iterative evaluations must be as tight as the improvement threshold below, or the
-        // final bound cannot reach ε; never below rounding of the values, so they end.
-        let eta = match &v {
-            Some(prev) => {
-                let scale = prev.iter().copied().fold(1.0f64, f64::max);
-                (cfg.precision * c_min / (16.0 * scale)).max(1e-14 * scale)
-            }
-            None => eta,
-        };
-        let (vals, exact) = evaluate(w, cfg, &pol, v.as_deref(), eta, stats)?;
+        let (vals, exact) = evaluate(w, cfg, &pol, v.as_deref(), eta, stats, &mut rows)?;
         it += 1;
         // Switch only on a clear improvement, so evaluation noise cannot make PI cycle: LU
         // solutions carry rounding of about cond·u, visible as the evaluation's own residual
@@ -674,8 +703,13 @@ pub(crate) fn policy_iteration(
             .reduce(|| 0.0, f64::max);
         let visible = cfg.precision * c_min / (16.0 * max_v.max(1.0));
         let floor = (64.0 * noise).max(visible);
-        let tol = |x: f64| (1e-12 * x.abs().max(1.0)).max(floor);
-        let next: Vec<u32> = (0..w.n())
+        // A relative guard against rounding noise; for LU solutions generous. For iterative
+        // ones η already covers the noise, and a guard of 1e-12·V would exceed τ once
+        // V ≳ 10³ (the 10⁶ grid: 2.2e-9 against τ = 2.8e-11), so a stable policy could
+        // never be certified to ε.
+        let rel = if exact { 1e-12 } else { 1e-14 };
+        let tol = |x: f64| (rel * x.abs().max(1.0)).max(floor);
+        let per: Vec<(u32, f64)> = (0..w.n())
             .into_par_iter()
             .with_min_len(CHUNK)
             .map(|s| {
@@ -688,18 +722,46 @@ pub(crate) fn policy_iteration(
                         best = (q, r as u32);
                     }
                 }
-                if best.0 < q_cur - tol(vals[s]) {
+                let r = if best.0 < q_cur - tol(vals[s]) {
                     best.1
                 } else {
                     cur as u32
-                }
+                };
+                (r, q_cur - best.0)
             })
             .collect();
+        let gain = per.iter().fold(0.0f64, |m, e| m.max(e.1));
+        let next: Vec<u32> = per.into_iter().map(|e| e.0).collect();
         let stable = next == pol;
+        let scale = scale_of(&vals);
+        let tight = final_eta(scale);
+        let mut bound = None;
+        if !exact && it < cfg.max_iterations {
+            // (A margin of 2, as the tolerance moves with max V.)
+            if stable && eta > 2.0 * tight {
+                // Confirm the policy with a tight evaluation.
+                eta = tight;
+                v = Some(vals);
+                continue;
+            }
+            if stable {
+                let b = certify(w, &vals);
+                // Tighter only while that still helps: near rounding, the bound stalls.
+                if b > cfg.precision && eta > 1e-15 * scale && b < 0.5 * last_bound {
+                    eta = (eta / 16.0).max(1e-15 * scale);
+                    last_bound = b;
+                    v = Some(vals);
+                    continue;
+                }
+                bound = Some(b);
+            } else {
+                eta = (1e-3 * gain).min(eta).max(tight);
+            }
+        }
         v = Some(vals);
         if stable || it >= cfg.max_iterations {
             let values = v.unwrap_or_default();
-            let bound = certify(w, &values);
+            let bound = bound.unwrap_or_else(|| certify(w, &values));
             return Ok(Outcome {
                 values,
                 policy: Some(pol),
@@ -708,6 +770,14 @@ pub(crate) fn policy_iteration(
                 converged: stable,
                 residual: if stable { 0.0 } else { f64::INFINITY },
             });
+        }
+        if let Some(pr) = &mut rows {
+            for (s, (&a, &b)) in pol.iter().zip(&next).enumerate() {
+                if a != b && !pr.set(w, s, b as usize) {
+                    rows = None;
+                    break;
+                }
+            }
         }
         pol = next;
     }
@@ -1050,4 +1120,156 @@ pub(crate) fn warm_policy(
     let upper = v.iter().map(|&x| x + delta * (x + kappa)).collect();
     let lower = v.iter().map(|&x| x - delta * (x + kappa)).collect();
     WarmPolicy::Bounds(lower, upper, rounds)
+}
+
+/// The rows of a policy copied out of the full matrix, `k` slots per state, with the
+/// self-loop divided out: x(s) = cost[s] + Σ prob·x(col) over slots `s·k..(s + 1)·k`, whose
+/// fixed point is V_π. Unused slots hold probability 0 and point at `s` itself (adding
+/// 0·x(s) is exact for finite x). A sweep reads one compact row per state instead of picking
+/// it out among all of the state's rows (on a grid a third of the bytes), and when the
+/// policy changes only the changed states are rewritten.
+struct PolicyRows {
+    k: usize,
+    col: Vec<u32>,
+    prob: Vec<f64>,
+    cost: Vec<f64>,
+}
+
+/// Slots per state beyond which [`PolicyRows`] are not worth building (a state with many
+/// successors would pad every other one).
+const POLICY_ROW_SLOTS: usize = 8;
+
+impl PolicyRows {
+    /// The rows of `pol`, or `None` if some row stays put with probability 1 (an improper
+    /// policy) or has more than [`POLICY_ROW_SLOTS`] successors.
+    fn new(w: &Work, pol: &[u32]) -> Option<PolicyRows> {
+        let k = pol
+            .par_iter()
+            .with_min_len(CHUNK)
+            .enumerate()
+            .map(|(s, &r)| {
+                w.csr.col[w.csr.nz(r as usize)]
+                    .iter()
+                    .filter(|&&t| t as usize != s)
+                    .count()
+            })
+            .reduce(|| 0, usize::max)
+            .max(1);
+        if k > POLICY_ROW_SLOTS {
+            return None;
+        }
+        let n = w.n();
+        let mut pr = PolicyRows {
+            k,
+            col: vec![0; n * k],
+            prob: vec![0.0; n * k],
+            cost: vec![0.0; n],
+        };
+        let ok = (pr.col.par_chunks_mut(CHUNK * k))
+            .zip(pr.prob.par_chunks_mut(CHUNK * k))
+            .zip(pr.cost.par_chunks_mut(CHUNK))
+            .enumerate()
+            .all(|(ci, ((col, prob), cost))| {
+                (0..cost.len()).all(|i| {
+                    let s = ci * CHUNK + i;
+                    let slots = i * k..(i + 1) * k;
+                    fill_row(
+                        w,
+                        s,
+                        pol[s] as usize,
+                        &mut col[slots.clone()],
+                        &mut prob[slots],
+                    )
+                    .map(|c| cost[i] = c)
+                    .is_some()
+                })
+            });
+        ok.then_some(pr)
+    }
+
+    /// Rewrites the row of `s` for work row `r`; `false` if it does not fit or stays put.
+    fn set(&mut self, w: &Work, s: usize, r: usize) -> bool {
+        let slots = s * self.k..(s + 1) * self.k;
+        match fill_row(w, s, r, &mut self.col[slots.clone()], &mut self.prob[slots]) {
+            Some(c) => {
+                self.cost[s] = c;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+/// Writes row `r` of state `s` into `col`/`prob` (padded), returns its scaled cost, or
+/// `None` if it does not fit or stays at `s` with probability 1.
+fn fill_row(w: &Work, s: usize, r: usize, col: &mut [u32], prob: &mut [f64]) -> Option<f64> {
+    let nz = w.csr.nz(r);
+    let mut stay = 0.0;
+    let mut len = 0;
+    for (&t, &p) in w.csr.col[nz.clone()].iter().zip(&w.csr.prob[nz.clone()]) {
+        if t as usize == s {
+            stay += p;
+        } else {
+            len += 1;
+        }
+    }
+    if stay >= 1.0 || len > col.len() {
+        return None;
+    }
+    let scale = 1.0 / (1.0 - stay);
+    let mut j = 0;
+    for (&t, &p) in w.csr.col[nz.clone()].iter().zip(&w.csr.prob[nz]) {
+        if t as usize != s {
+            col[j] = t;
+            prob[j] = p * scale;
+            j += 1;
+        }
+    }
+    for k in j..col.len() {
+        col[k] = s as u32;
+        prob[k] = 0.0;
+    }
+    Some(w.csr.cost[r] * scale)
+}
+
+/// One forward Gauss–Seidel sweep of `pr` over `v` in place, block by block as
+/// [`kernel::gauss_seidel`] (other blocks are read from a snapshot taken at the start, so
+/// the result does not depend on the thread count). Returns the largest change.
+fn policy_sweep(pr: &PolicyRows, bounds: &[usize], v: &mut [f64], snap: &mut Vec<f64>) -> f64 {
+    let k = pr.k;
+    let run = |lo: usize, blk: &mut [f64], other: &dyn Fn(usize) -> f64| {
+        let len = blk.len();
+        let mut acc = 0.0f64;
+        for i in 0..len {
+            let s = lo + i;
+            let mut x = pr.cost[s];
+            for (&t, &p) in pr.col[s * k..(s + 1) * k]
+                .iter()
+                .zip(&pr.prob[s * k..(s + 1) * k])
+            {
+                let j = (t as usize).wrapping_sub(lo);
+                x += p * if j < len { blk[j] } else { other(t as usize) };
+            }
+            acc = acc.max(change(blk[i], x));
+            blk[i] = x;
+        }
+        acc
+    };
+    if bounds.len() <= 2 {
+        return run(0, v, &|_| unreachable!("one block covers every state"));
+    }
+    snap.clear();
+    snap.extend_from_slice(v);
+    let snap: &[f64] = snap;
+    let mut parts = Vec::with_capacity(bounds.len() - 1);
+    let mut rest = v;
+    for b in bounds.windows(2) {
+        let (head, tail) = rest.split_at_mut(b[1] - b[0]);
+        parts.push((b[0], head));
+        rest = tail;
+    }
+    parts
+        .into_par_iter()
+        .map(|(lo, blk)| run(lo, blk, &|j| snap[j]))
+        .reduce(|| 0.0, f64::max)
 }

@@ -298,6 +298,7 @@ fn run(
             ))
         }
         Method::PolicyIteration => {
+            let mut start = None;
             let pol = if warm_pol.is_some() || warm_v.is_some() {
                 proper_start(stats)
             } else {
@@ -312,10 +313,12 @@ fn run(
                     stats.bound_sweeps += sweeps;
                     pol = methods::greedy(w, &v);
                     methods::repair(w, &mut pol, |r| methods::q_of(w, r, &v));
+                    // Iterative evaluations start there rather than from 0.
+                    start = Some(v);
                 }
                 pol
             };
-            methods::policy_iteration(w, cfg, pol, stats)
+            methods::policy_iteration(w, cfg, pol, start, stats)
         }
     }
 }

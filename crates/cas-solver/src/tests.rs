@@ -1056,3 +1056,79 @@ fn a_warm_policy_hint_on_a_grid_finishes_by_certified_policy_iteration() {
         assert!(sol.precision_bound <= 1e-10);
     }
 }
+
+/// Policy iteration with iterative (Gauss–Seidel) evaluations only, as on models too large
+/// for LU.
+fn iterative_pi(precision: f64, blocks: usize) -> SolverConfig {
+    SolverConfig {
+        unreachable: Unreachable::Infinite,
+        lu_max_states: 0,
+        gauss_seidel_blocks: blocks,
+        ..cfg(Method::PolicyIteration, precision)
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Up to 11 successors a row: rows with more than 8 take the evaluation over the full
+    /// matrix, the others the compact policy rows.
+    #[test]
+    fn iterative_policy_iteration_is_certified_and_agrees_with_lu(
+        n in 12usize..200, a in 1usize..4, b in 1usize..12, seed in any::<u64>(),
+        blocks in 0usize..4
+    ) {
+        let m = SparseSsp::compile(&RandomMdp::generate(n, a, b, seed)).unwrap();
+        let lu = solve(&m, &SolverConfig {
+            unreachable: Unreachable::Infinite,
+            ..cfg(Method::PolicyIteration, 1e-10)
+        }).unwrap();
+        // At 1e-10 a certified bound for values ~10³ would be near rounding (it needs
+        // residuals of a few ulps), which iterative evaluations do not always reach.
+        let c = iterative_pi(1e-8, blocks);
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let x = one.install(|| solve(&m, &c)).unwrap();
+        let y = two.install(|| solve(&m, &c)).unwrap();
+        prop_assert_eq!(bits(&x.values), bits(&y.values));
+        prop_assert_eq!(&x.policy, &y.policy);
+        prop_assert_eq!(x.precision_bound.to_bits(), y.precision_bound.to_bits());
+        if x.stats.work_states > 0 {
+            prop_assert_eq!(x.stats.lu_evaluations, 0);
+            prop_assert!(x.stats.iterative_evaluations >= 1);
+        }
+        // An a-posteriori bound is about residual·max V / c_min, so on slowly mixing chains
+        // not even the exact LU values certify to ε; the iterative ones should do about as
+        // well as those.
+        prop_assert!(x.precision_bound <= 1e-8f64.max(4.0 * lu.precision_bound),
+            "{} vs LU {}: {:?}", x.precision_bound, lu.precision_bound, x.stats);
+        for (s, (v, e)) in x.values.iter().zip(&lu.values).enumerate() {
+            if e.is_finite() {
+                prop_assert!((v - e).abs() <= 1e-8 * e.max(1.0), "s{}: {} vs {}", s, v, e);
+                prop_assert!((v - e).abs() <= x.precision_bound + lu.precision_bound
+                    + 1e-12 * e.max(1.0), "s{}: {} vs {}", s, v, e);
+            } else {
+                prop_assert_eq!(*v, f64::INFINITY);
+            }
+        }
+        prop_assert!(residual(&m, &x.values) <= 2.0 * x.precision_bound + 1e-9);
+        assert_greedy(&m, &x);
+    }
+}
+
+#[test]
+fn iterative_policy_iteration_on_a_grid_reaches_the_precision() {
+    // Values up to ~140 and near-tied moves everywhere: before, a relative switching guard of
+    // 1e-12·V kept the certified bound above ε on large grids.
+    let m = SparseSsp::compile(&GridWorld::square(4900)).unwrap();
+    let ii = solve(&m, &cfg(Method::IntervalIteration, 1e-9)).unwrap();
+    for blocks in [1, 5] {
+        let pi = solve(&m, &iterative_pi(1e-9, blocks)).unwrap();
+        assert!(pi.precision_bound <= 1e-9, "{:?}", pi.stats);
+        assert!(pi.stats.iterative_evaluations >= 2, "{:?}", pi.stats);
+        for (a, b) in pi.values.iter().zip(&ii.values) {
+            assert!((a - b).abs() <= pi.precision_bound + ii.precision_bound);
+        }
+        assert_greedy(&m, &pi);
+    }
+}
