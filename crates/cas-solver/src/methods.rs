@@ -890,6 +890,7 @@ fn evaluate_ordered(
     v: &mut [f64],
     eta: f64,
     budget: &mut u64,
+    rows: Option<&PolicyRows>,
 ) -> Option<bool> {
     let mut exact = true;
     for k in 0..ord.comp.len() - 1 {
@@ -920,12 +921,21 @@ fn evaluate_ordered(
         while *budget > 0 {
             *budget -= 1;
             let mut change_max = 0.0f64;
-            for &s in members {
-                let s = s as usize;
-                let (acc, stay) = row_off_diagonal(w, pol[s] as usize, s, v);
-                let nv = acc / (1.0 - stay);
-                change_max = change_max.max(change(v[s], nv));
-                v[s] = nv;
+            if let Some(pr) = rows {
+                for &s in members {
+                    let s = s as usize;
+                    let nv = pr.update(s, v);
+                    change_max = change_max.max(change(v[s], nv));
+                    v[s] = nv;
+                }
+            } else {
+                for &s in members {
+                    let s = s as usize;
+                    let (acc, stay) = row_off_diagonal(w, pol[s] as usize, s, v);
+                    let nv = acc / (1.0 - stay);
+                    change_max = change_max.max(change(v[s], nv));
+                    v[s] = nv;
+                }
             }
             if change_max <= eta {
                 break;
@@ -1002,6 +1012,10 @@ fn certify_with(w: &Work, v: &[f64], delta0: f64, kappa: f64) -> Option<(f64, f6
     None
 }
 
+/// Size of the largest cyclic component of a policy graph from which [`warm_policy`] sweeps
+/// over [`PolicyRows`].
+const COMPACT_COMPONENT: usize = 256;
+
 /// Policy iterations before [`warm_policy`] gives up on reaching ε.
 const WARM_POLICY_ROUNDS: u64 = 16;
 
@@ -1045,7 +1059,14 @@ pub(crate) fn warm_policy(
         // The certified bound is about 2·residual·max V / c_min; this leaves it a few times
         // below ε, also with the switching tolerance below.
         let eta = (cfg.precision * c_eff / (32.0 * scale)).max(1e-15 * scale);
-        let Some(exact) = evaluate_ordered(w, &pol, &ord, &mut v, eta, &mut budget) else {
+        // Sweeps of a large component read the policy's rows faster copied out (a few
+        // dozen sweeps pay for the copy).
+        let largest = ord.comp.windows(2).map(|c| c[1] - c[0]).max().unwrap_or(0);
+        let rows = (largest >= COMPACT_COMPONENT)
+            .then(|| PolicyRows::new(w, &pol))
+            .flatten();
+        let Some(exact) = evaluate_ordered(w, &pol, &ord, &mut v, eta, &mut budget, rows.as_ref())
+        else {
             return WarmPolicy::Improper;
         };
         // Switch only on a clear improvement, so an inexact evaluation cannot make near-tied
@@ -1185,6 +1206,17 @@ impl PolicyRows {
                 })
             });
         ok.then_some(pr)
+    }
+
+    /// x(s) for `v`: one Gauss–Seidel update of state `s`.
+    #[inline]
+    fn update(&self, s: usize, v: &[f64]) -> f64 {
+        let slots = s * self.k..(s + 1) * self.k;
+        let mut x = self.cost[s];
+        for (&t, &p) in self.col[slots.clone()].iter().zip(&self.prob[slots]) {
+            x += p * v[t as usize];
+        }
+        x
     }
 
     /// Rewrites the row of `s` for work row `r`; `false` if it does not fit or stays put.

@@ -298,7 +298,9 @@ fn run(
             ))
         }
         Method::PolicyIteration => {
-            let mut start = None;
+            // Iterative evaluations start from the warm values (usually close to the new
+            // ones) rather than from 0.
+            let mut start = warm_v.clone();
             let pol = if warm_pol.is_some() || warm_v.is_some() {
                 proper_start(stats)
             } else {

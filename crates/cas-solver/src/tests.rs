@@ -1132,3 +1132,37 @@ fn iterative_policy_iteration_on_a_grid_reaches_the_precision() {
         assert_greedy(&m, &pi);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// Warm re-solves on grids, whose policy graph has one large cyclic component (swept over
+    /// the policy's rows copied out): within the proven bound of the exact values, the bound
+    /// meets the precision, greedy, and the same bits for 1 and 2 threads; policy iteration
+    /// from the same hint (iterative evaluations from the warm values) too.
+    #[test]
+    fn warm_hints_on_grids_are_certified_and_thread_independent(
+        side in 17usize..36, slip in 0.02f64..0.3, eps in 0.0f64..0.05, blocks in 0usize..4
+    ) {
+        let grid = GridWorld { width: side, height: side, slip };
+        let mut m = SparseSsp::compile(&grid).unwrap();
+        let c = SolverConfig { gauss_seidel_blocks: blocks, ..cfg(Method::IntervalIteration, 1e-8) };
+        let first = solve(&m, &c).unwrap();
+        let next = Perturbed { inner: &grid, eps, cost: 1.0 };
+        m.refill(&next).unwrap();
+        let exact = solve(&SparseSsp::compile(&next).unwrap(), &cfg(Method::PolicyIteration, 1e-11)).unwrap();
+        let warm = WarmStart { values: Some(&first.values), policy: Some(&first.policy) };
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        for c in [c.clone(), SolverConfig { method: Method::PolicyIteration, lu_max_states: 0, ..c.clone() }] {
+            let x = one.install(|| solve_warm(&m, &c, &warm)).unwrap();
+            let y = two.install(|| solve_warm(&m, &c, &warm)).unwrap();
+            assert_same(&x, &y, "1 vs 2 threads");
+            prop_assert!(x.precision_bound <= 1e-8, "{}: {:?}", c.method, x.stats);
+            for (v, e) in x.values.iter().zip(&exact.values) {
+                prop_assert!((v - e).abs() <= x.precision_bound + exact.precision_bound + 1e-12 * e.max(1.0));
+            }
+            assert_greedy(&m, &x);
+        }
+    }
+}
