@@ -1,18 +1,21 @@
 //! Times compile and solve on `GridWorld::square(N)` (slip 0.1):
-//! `cargo run --release -p cas-solver --example grid -- N THREADS [METHOD…]`.
+//! `cargo run --release -p cas-solver --example grid -- N THREADS [METHOD…]`; with N written
+//! `random-N`, on `RandomMdp::generate(N, 4, 4, 1)` instead (the bench-peers instance).
 //! Prints one line per method: sweeps, bound, seconds, and the sweep bandwidth estimate.
 
 use std::time::Instant;
 
-use cas_solver::{Method, SolverConfig, SparseSsp, solve};
-use cas_ssp::generate::GridWorld;
+use cas_solver::{Method, SolverConfig, SparseSsp, Unreachable, solve};
+use cas_ssp::generate::{GridWorld, RandomMdp};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let n: usize = args
-        .first()
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(1_000_000);
+    let first = args.first().map_or("1000000", String::as_str);
+    let (random, n) = match first.strip_prefix("random-") {
+        Some(n) => (true, n),
+        None => (false, first),
+    };
+    let n: usize = n.parse().expect("N: a number of states");
     let threads: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(2);
     let methods: Vec<Method> = if args.len() > 2 {
         args[2..]
@@ -28,9 +31,14 @@ fn main() {
         .unwrap();
     pool.install(|| {
         let t = Instant::now();
-        let m = SparseSsp::compile(&GridWorld::square(n)).unwrap();
+        let m = if random {
+            SparseSsp::compile(&RandomMdp::generate(n, 4, 4, 1)).unwrap()
+        } else {
+            SparseSsp::compile(&GridWorld::square(n)).unwrap()
+        };
         println!(
-            "grid {} states, {} rows, {} transitions; compile {:.3}s; {threads} threads",
+            "{} {} states, {} rows, {} transitions; compile {:.3}s; {threads} threads",
+            if random { "random" } else { "grid" },
             m.n_states(),
             m.n_choices(),
             m.n_transitions(),
@@ -53,7 +61,10 @@ fn main() {
             bytes as f64 / dt / 1e9
         );
         for method in methods {
-            let cfg = SolverConfig::new(method, 1e-6);
+            let cfg = SolverConfig {
+                unreachable: Unreachable::Infinite,
+                ..SolverConfig::new(method, 1e-6)
+            };
             let t = Instant::now();
             let sol = solve(&m, &cfg).unwrap();
             println!(
