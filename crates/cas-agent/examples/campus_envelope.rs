@@ -8,52 +8,20 @@
 //! (those with a value), the envelope solves, the minimum and median times in ms, and V(s̄₀) of
 //! both against an exact policy-iteration solve. Nothing here is a test.
 
+mod common;
+
 use std::time::Instant;
 
-use cas_autonomy::{KappaRules, LevelsConfig};
-use cas_campus::{Campus, bundled};
-use cas_compose::{Cas, CasConfig, CasParts};
-use cas_domain::SourceFile;
-use cas_feedback::{FeedbackConfig, FeedbackProfile};
+use cas_compose::Cas;
 use cas_solver::{Envelope, Method, Solution, SolverConfig, SparseSsp, solve};
-
-fn stats(mut ms: Vec<f64>) -> (f64, f64) {
-    ms.sort_by(f64::total_cmp);
-    (ms[0], ms[ms.len() / 2])
-}
+use common::{BundledCampus, stats};
 
 fn main() {
-    let mut args = std::env::args().skip(1);
-    let reps: usize = args
-        .next()
-        .map_or(200, |a| a.parse().expect("reps: a number"));
-    let method: Method = args
-        .next()
-        .map_or(Method::IntervalIteration, |a| a.parse().expect("method"));
-    let precision: f64 = args
-        .next()
-        .map_or(1e-6, |a| a.parse().expect("precision: a number"));
-    let campus = Campus::bundled().unwrap();
-    let dm = campus.model().clone();
-    let levels = LevelsConfig::load(&SourceFile::new("levels.ron", bundled::LEVELS)).unwrap();
-    let l = &levels.levels;
-    let rules = KappaRules::load(&SourceFile::new("kappa.ron", bundled::KAPPA), &dm, l).unwrap();
-    let feedback =
-        FeedbackConfig::load(&SourceFile::new("feedback.ron", bundled::FEEDBACK), &dm, l).unwrap();
-    let cas_config = CasConfig::load(&SourceFile::new("cas.ron", bundled::CAS), l).unwrap();
-    let kappa = rules.profile(&dm, l);
-    let lambda = FeedbackProfile::from_fn(&dm, l, |_, _, _| 0.5).unwrap();
-    let cas = Cas::new(CasParts {
-        domain: &dm,
-        levels: l,
-        kappa: &kappa,
-        autonomy_cost: &levels.autonomy_cost,
-        feedback: &lambda,
-        human_cost: &feedback.human_cost,
-        human_transition: &feedback.human_transition,
-        config: &cas_config,
-    })
-    .unwrap();
+    let (reps, method, precision) = common::reps_method_precision();
+    let campus = BundledCampus::load();
+    let kappa = campus.kappa();
+    let lambda = campus.uniform_lambda(0.5);
+    let cas = Cas::new(campus.parts(&kappa, &lambda)).unwrap();
     let model = SparseSsp::compile(&cas).unwrap();
     let s0 = model.initial_state();
     let exact = solve(

@@ -4,19 +4,17 @@
 //! 150 and 1.0, the gated-exploration temperature). Prints wall-clock numbers only; nothing
 //! here is a test.
 
+mod common;
+
 use std::time::Instant;
 
-use cas_agent::{
-    Agent, AgentConfig, AuthorsKappaUpdate, Exploration, GatedScope, World, estimator_for,
-};
-use cas_autonomy::{KappaRules, LevelsConfig};
-use cas_campus::{Campus, bundled};
-use cas_compose::{Cas, CasConfig, CasParts};
-use cas_domain::SourceFile;
-use cas_feedback::{FeedbackConfig, FeedbackProfile, HumanTruth};
+use cas_agent::{Agent, AgentConfig, AuthorsKappaUpdate, Exploration, GatedScope, estimator_for};
+use cas_compose::Cas;
 use cas_solver::{Method, SolverConfig, SparseSsp, WarmStart, solve, solve_warm};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
+
+use common::BundledCampus;
 
 fn main() {
     let episodes: usize = std::env::args()
@@ -25,23 +23,9 @@ fn main() {
     let temperature: f64 = std::env::args()
         .nth(2)
         .map_or(1.0, |a| a.parse().expect("temperature: a number"));
-    let campus = Campus::bundled().unwrap();
-    let dm = campus.model().clone();
-    let levels = LevelsConfig::load(&SourceFile::new("levels.ron", bundled::LEVELS)).unwrap();
-    let l = &levels.levels;
-    let rules = KappaRules::load(&SourceFile::new("kappa.ron", bundled::KAPPA), &dm, l).unwrap();
-    let feedback =
-        FeedbackConfig::load(&SourceFile::new("feedback.ron", bundled::FEEDBACK), &dm, l).unwrap();
-    let cas_config = CasConfig::load(&SourceFile::new("cas.ron", bundled::CAS), l).unwrap();
-    let truth = HumanTruth::load(&SourceFile::new("human.ron", bundled::HUMAN), &dm, l).unwrap();
-    let world = World {
-        domain: &dm,
-        levels: l,
-        autonomy_cost: &levels.autonomy_cost,
-        human_cost: &feedback.human_cost,
-        human_transition: &feedback.human_transition,
-        cas_config: &cas_config,
-    };
+    let campus = BundledCampus::load();
+    let (dm, l, feedback) = (&campus.dm, &campus.levels.levels, &campus.feedback);
+    let world = campus.world();
 
     for (method, precision) in [
         (Method::IntervalIteration, 1e-6),
@@ -57,15 +41,15 @@ fn main() {
             Exploration::Off,
         ] {
             let mut agent = Agent::new(
-                rules.profile(&dm, l),
-                estimator_for(&feedback, &dm, l).unwrap(),
+                campus.kappa(),
+                estimator_for(feedback, dm, l).unwrap(),
                 AgentConfig {
                     exploration: exploration.clone(),
                     max_steps: 1000,
                     solver: solver.clone(),
                 },
             );
-            let mut human = truth.clone();
+            let mut human = campus.truth.clone();
             let mut rng = ChaCha8Rng::seed_from_u64(0);
             let start = Instant::now();
             let (mut steps, mut solves, mut refills, mut signals) = (0, 0, 0, 0);
@@ -89,21 +73,10 @@ fn main() {
         }
 
         // One plan in isolation: compile, refill with a new λ, cold and warm solves.
-        let kappa = rules.profile(&dm, l);
-        let lambda_a = FeedbackProfile::from_fn(&dm, l, |_, _, _| 0.5).unwrap();
-        let lambda_b = FeedbackProfile::from_fn(&dm, l, |_, _, _| 0.6).unwrap();
-        let parts = |lambda| CasParts {
-            domain: &dm,
-            levels: l,
-            kappa: &kappa,
-            autonomy_cost: &levels.autonomy_cost,
-            feedback: lambda,
-            human_cost: &feedback.human_cost,
-            human_transition: &feedback.human_transition,
-            config: &cas_config,
-        };
-        let cas_a = Cas::new(parts(&lambda_a)).unwrap();
-        let cas_b = Cas::new(parts(&lambda_b)).unwrap();
+        let kappa = campus.kappa();
+        let (lambda_a, lambda_b) = (campus.uniform_lambda(0.5), campus.uniform_lambda(0.6));
+        let cas_a = Cas::new(campus.parts(&kappa, &lambda_a)).unwrap();
+        let cas_b = Cas::new(campus.parts(&kappa, &lambda_b)).unwrap();
         let reps = 20;
         let t = Instant::now();
         let mut model = SparseSsp::compile(&cas_a).unwrap();

@@ -16,8 +16,8 @@ use std::hint::black_box;
 use cas_solver::{
     Envelope, Method, SolverConfig, SparseSsp, Unreachable, WarmStart, solve, solve_warm,
 };
-use cas_ssp::generate::{GridWorld, RandomMdp, StartAt};
-use cas_ssp::{ActionId, Ssp, StateId, Successor};
+use cas_ssp::generate::{GridWorld, Perturbed, RandomMdp, StartAt};
+use cas_ssp::{Ssp, StateId};
 use criterion::{
     BatchSize, BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
@@ -146,38 +146,12 @@ fn solves(c: &mut Criterion) {
     g.finish();
 }
 
-/// Every probability of `inner` scaled by 1 ± 1% (a fixed pseudo-random sign per entry) and
-/// renormalised: the same pattern, new numbers.
-struct Perturbed<'a, M: Ssp>(&'a M);
-
-impl<M: Ssp> Ssp for Perturbed<'_, M> {
-    fn n_states(&self) -> usize {
-        self.0.n_states()
-    }
-    fn initial_state(&self) -> StateId {
-        self.0.initial_state()
-    }
-    fn is_goal(&self, s: StateId) -> bool {
-        self.0.is_goal(s)
-    }
-    fn actions(&self, s: StateId, acc: &mut Vec<ActionId>) {
-        self.0.actions(s, acc)
-    }
-    fn successors(&self, s: StateId, a: ActionId, acc: &mut Vec<Successor>) {
-        let start = acc.len();
-        self.0.successors(s, a, acc);
-        let mut total = 0.0;
-        for (k, t) in acc[start..].iter_mut().enumerate() {
-            let h = (s.index() * 31 + a.index() * 7 + k * 13 + t.state.index()) % 2;
-            t.prob *= if h == 0 { 1.01 } else { 0.99 };
-            total += t.prob;
-        }
-        for t in &mut acc[start..] {
-            t.prob /= total;
-        }
-    }
-    fn cost(&self, s: StateId, a: ActionId) -> f64 {
-        self.0.cost(s, a)
+/// Every probability scaled by 1 ± 1 % and renormalised: the same pattern, new numbers.
+fn one_percent<M: Ssp>(inner: &M) -> Perturbed<'_, M> {
+    Perturbed {
+        inner,
+        eps: 0.01,
+        cost: 1.0,
     }
 }
 
@@ -204,9 +178,9 @@ fn warm(c: &mut Criterion) {
     for (name, old, new) in cases {
         let refill = |m: &mut SparseSsp| {
             if name.starts_with("grid") {
-                m.refill(&Perturbed(&GridWorld::square(10_000))).unwrap();
+                m.refill(&one_percent(&GridWorld::square(10_000))).unwrap();
             } else {
-                m.refill(&Perturbed(&RandomMdp::generate(10_000, 4, 4, 7)))
+                m.refill(&one_percent(&RandomMdp::generate(10_000, 4, 4, 7)))
                     .unwrap();
             }
         };

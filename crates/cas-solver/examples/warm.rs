@@ -9,47 +9,22 @@
 use std::time::Instant;
 
 use cas_solver::{Method, SolverConfig, SparseSsp, Unreachable, WarmStart, solve, solve_warm};
-use cas_ssp::generate::{GridWorld, RandomMdp};
-use cas_ssp::{ActionId, Ssp, StateId, Successor};
+use cas_ssp::Ssp;
+use cas_ssp::generate::{GridWorld, Perturbed, RandomMdp};
 
-/// Every probability of the inner model scaled by 1 ± 1 % and renormalised.
-struct Perturbed<'a, M: Ssp>(&'a M);
-
-impl<M: Ssp> Ssp for Perturbed<'_, M> {
-    fn n_states(&self) -> usize {
-        self.0.n_states()
-    }
-    fn initial_state(&self) -> StateId {
-        self.0.initial_state()
-    }
-    fn is_goal(&self, s: StateId) -> bool {
-        self.0.is_goal(s)
-    }
-    fn actions(&self, s: StateId, acc: &mut Vec<ActionId>) {
-        self.0.actions(s, acc)
-    }
-    fn successors(&self, s: StateId, a: ActionId, acc: &mut Vec<Successor>) {
-        let start = acc.len();
-        self.0.successors(s, a, acc);
-        let mut total = 0.0;
-        for (k, t) in acc[start..].iter_mut().enumerate() {
-            let h = (s.index() * 31 + a.index() * 7 + k * 13 + t.state.index()) % 2;
-            t.prob *= if h == 0 { 1.01 } else { 0.99 };
-            total += t.prob;
-        }
-        for t in &mut acc[start..] {
-            t.prob /= total;
-        }
-    }
-    fn cost(&self, s: StateId, a: ActionId) -> f64 {
-        self.0.cost(s, a)
+/// Every probability scaled by 1 ± 1 % and renormalised: the same pattern, new numbers.
+fn one_percent<M: Ssp>(inner: &M) -> Perturbed<'_, M> {
+    Perturbed {
+        inner,
+        eps: 0.01,
+        cost: 1.0,
     }
 }
 
 fn run<M: Ssp>(name: &str, model: &M, reps: usize) {
     let old = SparseSsp::compile(model).unwrap();
     let mut new = SparseSsp::compile(model).unwrap();
-    new.refill(&Perturbed(model)).unwrap();
+    new.refill(&one_percent(model)).unwrap();
     for method in [Method::IntervalIteration, Method::PolicyIteration] {
         let cfg = SolverConfig {
             unreachable: Unreachable::Infinite,
@@ -67,7 +42,7 @@ fn run<M: Ssp>(name: &str, model: &M, reps: usize) {
             let t = Instant::now();
             solve(&m, &cfg).unwrap();
             cold = cold.min(t.elapsed().as_secs_f64());
-            new.refill(&Perturbed(model)).unwrap();
+            new.refill(&one_percent(model)).unwrap();
             let t = Instant::now();
             let sol = solve_warm(&new, &cfg, &hint).unwrap();
             warm = warm.min(t.elapsed().as_secs_f64());

@@ -34,7 +34,7 @@ use cas_ssp::{ActionId, StateId};
 
 use crate::kernel::{self, Csr};
 use crate::model::SparseSsp;
-use crate::qual::{self, NONE, Qualitative};
+use crate::qual::{self, NONE, Qualitative, Reverse};
 use crate::solution::Stats;
 use crate::solve::{reachable, solve_warm};
 use crate::{Envelope, Method, Solution, SolveError, SolverConfig, Unreachable, WarmStart};
@@ -339,23 +339,7 @@ struct ShortestPaths {
 impl ShortestPaths {
     fn new(m: &SparseSsp, q: &Qualitative) -> ShortestPaths {
         let n = m.n_states();
-        let mut start = vec![0usize; n + 1];
-        for r in (0..m.n_choices()).filter(|&r| q.allowed[r]) {
-            for &t in &m.csr.col[m.nz(r)] {
-                start[t as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut rows = vec![0u32; start[n]];
-        for r in (0..m.n_choices()).filter(|&r| q.allowed[r]) {
-            for &t in &m.csr.col[m.nz(r)] {
-                rows[fill[t as usize]] = r as u32;
-                fill[t as usize] += 1;
-            }
-        }
+        let Reverse { start, rows } = qual::reverse(m, |r| q.allowed[r]);
         let mut d = vec![f64::INFINITY; n];
         let mut heap = std::collections::BinaryHeap::new();
         for s in (0..n).filter(|&s| m.goal[s]) {

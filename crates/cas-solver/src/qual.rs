@@ -24,15 +24,16 @@ pub(crate) struct Qualitative {
     pub owner: Vec<u32>,
 }
 
-/// Reverse adjacency: for each state t, the rows having t as a successor.
-struct Reverse {
-    start: Vec<usize>,
-    rows: Vec<u32>,
+/// Reverse adjacency: for each state t, the rows having t as a successor,
+/// `rows[start[t]..start[t + 1]]`.
+pub(crate) struct Reverse {
+    pub start: Vec<usize>,
+    pub rows: Vec<u32>,
 }
 
-fn reverse(m: &SparseSsp, owner: &[u32], scope: Option<&[bool]>) -> Reverse {
+/// The reverse adjacency of the rows `in_scope` keeps.
+pub(crate) fn reverse(m: &SparseSsp, in_scope: impl Fn(usize) -> bool) -> Reverse {
     let n = m.n_states();
-    let in_scope = |r: usize| scope.is_none_or(|sc| sc[owner[r] as usize]);
     let mut start = vec![0usize; n + 1];
     for r in 0..m.n_choices() {
         if in_scope(r) {
@@ -63,7 +64,7 @@ fn reverse(m: &SparseSsp, owner: &[u32], scope: Option<&[bool]>) -> Reverse {
 pub(crate) fn qualitative(m: &SparseSsp, scope: Option<&[bool]>) -> Qualitative {
     let n = m.n_states();
     let owner = m.row_states();
-    let rev = reverse(m, &owner, scope);
+    let rev = reverse(m, |r| scope.is_none_or(|sc| sc[owner[r] as usize]));
     let goal = &m.goal;
     let mut cand: Vec<bool> = (0..n)
         .map(|s| !goal[s] && scope.is_none_or(|sc| sc[s]))

@@ -1,6 +1,6 @@
 //! Behaviour tests of the public API on closed-form models, error paths and random MDPs.
 
-use cas_ssp::generate::{GridWorld, RandomMdp};
+use cas_ssp::generate::{GridWorld, Perturbed, RandomMdp};
 use cas_ssp::{ActionId, Ssp, StateId};
 use proptest::prelude::*;
 
@@ -689,50 +689,6 @@ fn large_grid_is_bit_identical_across_threads_with_many_blocks() {
                 .all(|(a, b)| a.to_bits() == b.to_bits())
         );
         assert_eq!(x.iterations, y.iterations);
-    }
-}
-
-/// `inner` with every probability scaled by 1 ± `eps` (a fixed pseudo-random sign per entry,
-/// renormalised) and every cost multiplied by `cost`: the same pattern (for `cost` > 0), new
-/// numbers.
-struct Perturbed<'a, M: Ssp> {
-    inner: &'a M,
-    eps: f64,
-    cost: f64,
-}
-
-impl<M: Ssp> Ssp for Perturbed<'_, M> {
-    fn n_states(&self) -> usize {
-        self.inner.n_states()
-    }
-    fn initial_state(&self) -> StateId {
-        self.inner.initial_state()
-    }
-    fn is_goal(&self, s: StateId) -> bool {
-        self.inner.is_goal(s)
-    }
-    fn actions(&self, s: StateId, acc: &mut Vec<ActionId>) {
-        self.inner.actions(s, acc)
-    }
-    fn successors(&self, s: StateId, a: ActionId, acc: &mut Vec<cas_ssp::Successor>) {
-        let start = acc.len();
-        self.inner.successors(s, a, acc);
-        let mut total = 0.0;
-        for (k, t) in acc[start..].iter_mut().enumerate() {
-            let h = (s.index() * 31 + a.index() * 7 + k * 13 + t.state.index()) % 2;
-            t.prob *= if h == 0 {
-                1.0 + self.eps
-            } else {
-                1.0 - self.eps
-            };
-            total += t.prob;
-        }
-        for t in &mut acc[start..] {
-            t.prob /= total;
-        }
-    }
-    fn cost(&self, s: StateId, a: ActionId) -> f64 {
-        self.cost * self.inner.cost(s, a)
     }
 }
 

@@ -389,3 +389,65 @@ impl<M: Ssp> Ssp for StartAt<M> {
         self.model.cost(s, a)
     }
 }
+
+/// `inner` with every probability scaled by 1 ± `eps` (a fixed pseudo-random sign per entry,
+/// renormalised) and every cost multiplied by `cost`: the same sparsity pattern (for `cost` >
+/// 0 and `eps` < 1), new numbers. The instance of warm re-solve tests and benchmarks.
+///
+/// ```
+/// use cas_ssp::generate::{GridWorld, Perturbed};
+/// use cas_ssp::{ActionId, Ssp, StateId};
+/// let grid = GridWorld { width: 4, height: 4, slip: 0.1 };
+/// let p = Perturbed { inner: &grid, eps: 0.01, cost: 1.0 };
+/// let (s, a) = (StateId::new(0), ActionId::new(0));
+/// let (mut old, mut new) = (Vec::new(), Vec::new());
+/// grid.successors(s, a, &mut old);
+/// p.successors(s, a, &mut new);
+/// assert_eq!(old.len(), new.len());
+/// assert!((new.iter().map(|t| t.prob).sum::<f64>() - 1.0).abs() < 1e-12);
+/// assert!(old.iter().zip(&new).all(|(o, n)| o.state == n.state && (o.prob - n.prob).abs() < 0.02));
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Perturbed<'a, M> {
+    /// The model perturbed.
+    pub inner: &'a M,
+    /// The relative change of each probability, before renormalising.
+    pub eps: f64,
+    /// The factor on every cost.
+    pub cost: f64,
+}
+
+impl<M: Ssp> Ssp for Perturbed<'_, M> {
+    fn n_states(&self) -> usize {
+        self.inner.n_states()
+    }
+    fn initial_state(&self) -> StateId {
+        self.inner.initial_state()
+    }
+    fn is_goal(&self, s: StateId) -> bool {
+        self.inner.is_goal(s)
+    }
+    fn actions(&self, s: StateId, acc: &mut Vec<ActionId>) {
+        self.inner.actions(s, acc)
+    }
+    fn successors(&self, s: StateId, a: ActionId, acc: &mut Vec<Successor>) {
+        let start = acc.len();
+        self.inner.successors(s, a, acc);
+        let mut total = 0.0;
+        for (k, t) in acc[start..].iter_mut().enumerate() {
+            let h = (s.index() * 31 + a.index() * 7 + k * 13 + t.state.index()) % 2;
+            t.prob *= if h == 0 {
+                1.0 + self.eps
+            } else {
+                1.0 - self.eps
+            };
+            total += t.prob;
+        }
+        for t in &mut acc[start..] {
+            t.prob /= total;
+        }
+    }
+    fn cost(&self, s: StateId, a: ActionId) -> f64 {
+        self.cost * self.inner.cost(s, a)
+    }
+}
