@@ -41,7 +41,7 @@ pub struct Competence {
 
 impl Competence {
     /// Solves the CAS of `world` under the human's truth (λᴴ, κᴴ) with `solver` (always over
-    /// every state: `restrict_to_reachable` and `envelope` are ignored) and derives χ.
+    /// every state: `envelope` is ignored) and derives χ.
     ///
     /// χ depends on the task: for random tasks compute it per goal.
     ///
@@ -68,7 +68,6 @@ impl Competence {
             source,
         })?;
         let mut cfg = solver.clone();
-        cfg.restrict_to_reachable = false;
         cfg.envelope = cas_solver::Envelope::All;
         let solution = solve(&model, &cfg).map_err(|source| AgentError::Solve {
             context: context.to_string(),

@@ -195,7 +195,8 @@ impl Planner {
             .as_ref()
             .expect("both branches above leave `self.compiled` set")
             .model;
-        let hint = self.warm.iter().find(|w| w.goals == goals);
+        let hit = self.warm.iter().position(|w| w.goals == goals);
+        let hint = hit.map(|k| &self.warm[k]);
         let warm = WarmStart {
             values: hint.map(|w| w.values.as_slice()),
             policy: hint.map(|w| w.policy.as_slice()),
@@ -206,13 +207,16 @@ impl Planner {
             source,
         })?;
         let seconds = started.elapsed().as_secs_f64();
-        if hint.is_some() {
-            self.times.warm.push(seconds);
-        } else {
-            self.times.cold.push(seconds);
+        match hit {
+            Some(k) => {
+                self.times.warm.push(seconds);
+                self.warm.remove(k);
+            }
+            None => {
+                self.times.cold.push(seconds);
+                self.warm.truncate(WARM_GOALS - 1);
+            }
         }
-        self.warm.retain(|w| w.goals != goals);
-        self.warm.truncate(WARM_GOALS - 1);
         self.warm.insert(
             0,
             Warm {

@@ -153,10 +153,11 @@ impl FromStr for Unreachable {
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Envelope {
-    /// Every state (unless [`SolverConfig::restrict_to_reachable`] is set).
+    /// Every state.
     #[default]
     All,
-    /// The states reachable from s₀ under any policy (what `restrict_to_reachable` does).
+    /// The states reachable from s₀ under any policy. Values of other states are NaN and
+    /// `Solution::envelope` marks the solved ones.
     Reachable,
     /// LAO*-style: only the states the greedy policy reaches from s₀. The solver expands
     /// states from s₀ as the greedy policy of the current envelope reaches them (fringe states
@@ -219,10 +220,6 @@ pub struct SolverConfig {
     pub max_iterations: u64,
     /// States from which the goal cannot be reached with probability 1.
     pub unreachable: Unreachable,
-    /// Solve only the states reachable from s₀ (under any policy). Values of other states are
-    /// then NaN and `Solution::envelope` marks the solved ones. The same as
-    /// [`Envelope::Reachable`] (kept for existing callers); ignored under [`Envelope::Greedy`].
-    pub restrict_to_reachable: bool,
     /// Which states to solve: all, the reachable ones, or those the greedy policy reaches.
     pub envelope: Envelope,
     /// Number of Gauss–Seidel blocks (the unit of parallelism of Gauss–Seidel sweeps); 0 picks
@@ -247,20 +244,11 @@ impl SolverConfig {
             precision,
             max_iterations: 1_000_000,
             unreachable: Unreachable::Error,
-            restrict_to_reachable: false,
             envelope: Envelope::All,
             gauss_seidel_blocks: 0,
             lu_max_states: 200_000,
             lu_max_profile: 10_000_000,
         }
-    }
-}
-
-impl SolverConfig {
-    /// Whether the solve is restricted to the states reachable from s₀ under any policy.
-    pub(crate) fn reachable_only(&self) -> bool {
-        self.envelope == Envelope::Reachable
-            || (self.envelope == Envelope::All && self.restrict_to_reachable)
     }
 }
 

@@ -501,7 +501,6 @@ pub(crate) fn solve_greedy(
     };
     let sub_cfg = SolverConfig {
         envelope: Envelope::All,
-        restrict_to_reachable: false,
         unreachable: Unreachable::Error,
         ..cfg.clone()
     };
@@ -976,23 +975,6 @@ mod tests {
             }
             other => panic!("expected NotConverged, got {other:?}"),
         }
-    }
-
-    #[test]
-    fn the_reachable_variant_is_the_old_flag() {
-        let m = SparseSsp::compile(&storm_example()).unwrap();
-        let flag = SolverConfig {
-            restrict_to_reachable: true,
-            ..SolverConfig::default()
-        };
-        let variant = SolverConfig {
-            envelope: Envelope::Reachable,
-            ..SolverConfig::default()
-        };
-        assert_eq!(
-            crate::solve(&m, &flag).unwrap(),
-            crate::solve(&m, &variant).unwrap()
-        );
     }
 
     #[test]

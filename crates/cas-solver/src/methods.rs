@@ -253,6 +253,24 @@ fn is_sub_solution(w: &Work, l: &[f64]) -> bool {
     })
 }
 
+/// The largest entry of `v`, at least 0 (an exact reduction, so thread-independent).
+fn max_value(v: &[f64]) -> f64 {
+    v.par_iter()
+        .with_min_len(CHUNK)
+        .copied()
+        .reduce(|| 0.0, f64::max)
+}
+
+/// The cheapest row cost, +∞ for a model without rows (exact, so thread-independent).
+fn min_cost(w: &Work) -> f64 {
+    w.csr
+        .cost
+        .par_iter()
+        .with_min_len(CHUNK)
+        .copied()
+        .reduce(|| f64::INFINITY, f64::min)
+}
+
 /// Proves a bound on |v − V*| a posteriori: finds δ such that U = v + δ·(v + κ) satisfies
 /// B·U ≤ U and L = v − δ·(v + κ) satisfies B·L ≥ L, with δ from the residual
 /// (δ ≈ max_s |B·v − v|(s) / min_a (C(s, a) + κ·P(s, a, goal))). Returns +∞ if no candidate
@@ -265,20 +283,10 @@ pub(crate) fn certify(w: &Work, v: &[f64]) -> f64 {
     if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
         return f64::INFINITY;
     }
-    let max_v = v
-        .par_iter()
-        .with_min_len(CHUNK)
-        .copied()
-        .reduce(|| 0.0, f64::max);
+    let max_v = max_value(v);
     // κ only matters for zero-cost rows (their slack comes from goal mass); with positive
     // costs κ = 0 halves the bound.
-    let c_min = w
-        .csr
-        .cost
-        .par_iter()
-        .with_min_len(CHUNK)
-        .copied()
-        .reduce(|| f64::INFINITY, f64::min);
+    let c_min = min_cost(w);
     let kappa = certify_kappa(c_min, max_v);
     let delta0 = (0..n)
         .into_par_iter()
@@ -661,7 +669,7 @@ pub(crate) fn policy_iteration(
     start: Option<Vec<f64>>,
     stats: &mut Stats,
 ) -> Result<Outcome, SolveError> {
-    let c_min = w.csr.cost.iter().copied().fold(f64::INFINITY, f64::min);
+    let c_min = min_cost(w);
     let c_min = if c_min.is_finite() { c_min } else { 0.0 };
     let scale_of = |v: &[f64]| v.iter().copied().fold(1.0f64, f64::max);
     // Iterative evaluations must end as tight as the improvement threshold below, or the final
@@ -696,11 +704,7 @@ pub(crate) fn policy_iteration(
         // gain is ≤ τ leaves V_π − B·V_π in [0, τ], which `certify` turns into a bound of
         // about a few τ·max V / c_min ≤ ε. Without this PI crawls for dozens of rounds on grids,
         // fixing a handful of states by 1e-13 each round.
-        let max_v = vals
-            .par_iter()
-            .with_min_len(CHUNK)
-            .copied()
-            .reduce(|| 0.0, f64::max);
+        let max_v = max_value(&vals);
         let visible = cfg.precision * c_min / (16.0 * max_v.max(1.0));
         let floor = (64.0 * noise).max(visible);
         // A relative guard against rounding noise; for LU solutions generous. For iterative
@@ -1039,13 +1043,7 @@ pub(crate) fn warm_policy(
     if n == 0 {
         return WarmPolicy::Failed;
     }
-    let c_min = w
-        .csr
-        .cost
-        .par_iter()
-        .with_min_len(CHUNK)
-        .copied()
-        .reduce(|| f64::INFINITY, f64::min);
+    let c_min = min_cost(w);
     let mut rounds = 0u64;
     let mut stable;
     // Sweeps of the policy's rows inside cyclic components, over all rounds: each costs a
@@ -1072,11 +1070,7 @@ pub(crate) fn warm_policy(
         // Switch only on a clear improvement, so an inexact evaluation cannot make near-tied
         // rows flip back and forth.
         let noise = if exact { 0.0 } else { 2.0 * eta };
-        let max_v = v
-            .par_iter()
-            .with_min_len(CHUNK)
-            .copied()
-            .reduce(|| 0.0, f64::max);
+        let max_v = max_value(&v);
         if !max_v.is_finite() {
             return WarmPolicy::Failed;
         }

@@ -374,12 +374,13 @@ pub(crate) struct Prepared {
 
 impl Prepared {
     fn new(m: &SparseSsp, cfg: &SolverConfig) -> Prepared {
-        let scope = cfg.reachable_only().then(|| reachable(m));
+        let restrict = cfg.envelope == Envelope::Reachable;
+        let scope = restrict.then(|| reachable(m));
         let q = qual::qualitative(m, scope.as_deref());
         let mecs = qual::zero_cost_mecs(m, &q);
         let w = Work::build(m, &q, mecs.as_ref(), cfg.gauss_seidel_blocks);
         Prepared {
-            restrict: cfg.reachable_only(),
+            restrict,
             initial: m.initial.index(),
             blocks: cfg.gauss_seidel_blocks,
             scope,
@@ -396,7 +397,7 @@ impl Prepared {
     /// must be rebuilt (other settings, another initial state for a restricted solve, or a
     /// changed zero pattern of the costs).
     fn refresh(&mut self, m: &SparseSsp, cfg: &SolverConfig) -> bool {
-        if self.restrict != cfg.reachable_only()
+        if self.restrict != (cfg.envelope == Envelope::Reachable)
             || self.blocks != cfg.gauss_seidel_blocks
             || (self.restrict && self.initial != m.initial.index())
         {

@@ -511,7 +511,7 @@ fn restricting_to_reachable_states_solves_only_those() {
         Err(SolveError::GoalUnreachable { .. })
     ));
     let c = SolverConfig {
-        restrict_to_reachable: true,
+        envelope: Envelope::Reachable,
         ..SolverConfig::default()
     };
     let sol = solve(&m, &c).unwrap();
@@ -746,7 +746,7 @@ fn the_cached_structure_is_kept_across_refills_and_gives_identical_results() {
     }
     // Other settings rebuild the structure; going back reuses nothing stale.
     let restricted = SolverConfig {
-        restrict_to_reachable: true,
+        envelope: Envelope::Reachable,
         gauss_seidel_blocks: 3,
         ..SolverConfig::default()
     };
