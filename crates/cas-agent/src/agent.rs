@@ -2,7 +2,7 @@
 
 use std::collections::BTreeSet;
 
-use cas_autonomy::{AutonomyProfile, Level, LevelSet, Mode};
+use cas_autonomy::{AutonomyProfile, KappaClasses, Level, LevelSet, Mode};
 use cas_compose::{Cas, CasParts, OverrideEffect};
 use cas_domain::{ActionId, Ssp, StateId, Successor};
 use cas_feedback::{FeedbackEstimator, FeedbackProfile, Human, Signal};
@@ -35,6 +35,9 @@ pub struct Step {
     pub signal: Option<Signal>,
     /// The level gated exploration asked permission for, and the answer.
     pub permission: Option<(Level, bool)>,
+    /// Whether the human, having stopped the step (⊖ or ⊘), withdrew `level` from κ(s, a)
+    /// ([`Human::withdraw`]).
+    pub withdrawn: bool,
     /// The step's cost: C̄(s̄, (a, level)) with the expected signal cost replaced by the cost
     /// of the signal received (`HumanCost::signal_cost`; C̄ itself when no signal has a cost).
     pub cost: f64,
@@ -112,9 +115,12 @@ pub struct Agent {
     /// The rows whose κ₀ had an interior maximum (the authors' "flagged" actions): the only
     /// rows their update may move.
     flagged: Vec<bool>,
-    /// (domain row, level) pairs the human refused to grant during the agent's lifetime (the
-    /// trial), under [`GatedScope::NewLevels`]: never asked again.
+    /// (κ class, level) pairs the human refused to grant or withdrew during the agent's
+    /// lifetime (the trial), under [`GatedScope::Stationary`] and [`GatedScope::NewLevels`]:
+    /// never asked for again.
     refused: BTreeSet<(usize, Level)>,
+    /// Which rows a grant or withdrawal applies to together.
+    classes: KappaClasses,
 }
 
 impl std::fmt::Debug for Agent {
@@ -158,6 +164,7 @@ impl Agent {
             .iter()
             .map(|&set| set.max().is_some_and(|k| k.index() > 0 && k.index() < top))
             .collect();
+        let classes = KappaClasses::singletons(kappa0.row_index().n_rows());
         Agent {
             kappa: kappa0,
             estimator,
@@ -166,7 +173,33 @@ impl Agent {
             potential: Vec::new(),
             flagged,
             refused: BTreeSet::new(),
+            classes,
         }
+    }
+
+    /// The same agent with κ updates (grants, withdrawals, and the refusals it remembers)
+    /// applied to whole classes of rows instead of single (s, a) pairs
+    /// ([`cas_autonomy::KappaRules::classes`]: the `generalize` features of `kappa.ron`).
+    ///
+    /// # Errors
+    /// [`AgentError::InvalidConfig`] if `classes` was made for another number of rows than κ.
+    pub fn with_classes(mut self, classes: KappaClasses) -> Result<Agent, AgentError> {
+        if classes.n_rows() != self.kappa.row_index().n_rows() {
+            return Err(AgentError::InvalidConfig {
+                reason: format!(
+                    "the κ classes cover {} rows, κ has {}",
+                    classes.n_rows(),
+                    self.kappa.row_index().n_rows()
+                ),
+            });
+        }
+        self.classes = classes;
+        Ok(self)
+    }
+
+    /// Which rows κ updates apply to together.
+    pub fn classes(&self) -> &KappaClasses {
+        &self.classes
     }
 
     /// Wall-clock time of every solve so far, by kind (for speed reports; not reproducible).
@@ -189,15 +222,21 @@ impl Agent {
         &self.config
     }
 
-    /// The levels the human refused to grant for (s, a) during this agent's lifetime under
-    /// [`GatedScope::NewLevels`] (never asked again); empty for an (s, a) that does not exist
-    /// and under the other strategies.
+    /// The levels the human refused to grant or withdrew for (s, a) (or any row of its class)
+    /// during this agent's lifetime under [`GatedScope::Stationary`] or
+    /// [`GatedScope::NewLevels`] (never asked for again); empty for an (s, a) that does not
+    /// exist and under the other strategies.
     pub fn refused(&self, s: StateId, a: ActionId) -> LevelSet {
         let Some(r) = self.kappa.row_index().row_of(s, a) else {
             return LevelSet::EMPTY;
         };
+        self.refused_row(r)
+    }
+
+    fn refused_row(&self, r: usize) -> LevelSet {
+        let c = self.classes.class(r);
         self.refused
-            .range((r, Level::new(0))..=(r, Level::new(LevelSet::CAPACITY - 1)))
+            .range((c, Level::new(0))..=(c, Level::new(LevelSet::CAPACITY - 1)))
             .map(|&(_, l)| l)
             .collect()
     }
@@ -364,6 +403,18 @@ impl Agent {
                 .step_cost(s_bar, a, level, signal)
                 .expect("the plan's action is applicable and the executed level is a level");
             let next = pick(&succ, rng.random::<f64>());
+            // The human, having stopped the agent, may also take the level away (two-way κ).
+            let withdrawn = match signal {
+                Some(sigma) if stopped => {
+                    let withdrawn = human.withdraw(s, a, level, sigma);
+                    halted(human)?;
+                    withdrawn
+                }
+                _ => false,
+            };
+            if withdrawn {
+                self.withdraw(world, r, level, &mut log)?;
+            }
             log.steps.push(Step {
                 state: s,
                 level_before,
@@ -372,6 +423,7 @@ impl Agent {
                 planned_level,
                 signal,
                 permission,
+                withdrawn,
                 cost,
                 next_state: next,
             });
@@ -414,26 +466,30 @@ impl Agent {
         let index = self.kappa.row_index();
         let (s, a) = (index.row_state(r), index.row_action(r));
         let allowed = self.kappa.allowed_row(r);
+        let refused = self.refused_row(r);
+        let stopped = |l: Level| exec.forbidden.contains(&(r, l));
         let excluded: LevelSet = (0..self.kappa.n_levels())
             .map(Level::new)
             .filter(|&l| match scope {
+                // Allowed levels only while a signal there is still worth having; disallowed
+                // ones until the human has answered.
+                GatedScope::Stationary => {
+                    stopped(l)
+                        || refused.contains(l)
+                        || (allowed.contains(l)
+                            && !self.informative(cas, exec, s_bar, a, l, allowed))
+                }
                 // Only levels not yet allowed and never refused in the trial; choosing among
                 // allowed levels is the planner's job.
-                GatedScope::NewLevels => {
-                    allowed.contains(l)
-                        || self.refused.contains(&(r, l))
-                        || exec.forbidden.contains(&(r, l))
-                }
-                GatedScope::AllAdjacent => {
-                    exec.forbidden.contains(&(r, l)) || exec.refused.contains(&(r, l))
-                }
+                GatedScope::NewLevels => allowed.contains(l) || refused.contains(l) || stopped(l),
+                GatedScope::AllAdjacent => stopped(l) || exec.refused.contains(&(r, l)),
             })
             .collect();
         let (candidates, probs) =
             gated_distribution(cas, exec, s_bar, a, planned, temperature, excluded);
-        // Under NewLevels nothing is left to explore once the plan's level is the only
-        // candidate: no draw (exploration has terminated for this (s, a)).
-        if scope == GatedScope::NewLevels && candidates.len() == 1 {
+        // Nothing is left to explore once the plan's level is the only candidate: no draw
+        // (exploration has terminated for this pair, for now).
+        if scope != GatedScope::AllAdjacent && candidates.len() == 1 {
             return Ok((planned, None));
         }
         let u = rng.random::<f64>();
@@ -454,21 +510,129 @@ impl Agent {
             granted,
         });
         if granted {
-            self.kappa.grant(s, a, choice)?;
-            log.kappa_changes.push(KappaChange {
-                state: s,
-                action: a,
-                before: allowed,
-                after: self.kappa.allowed_row(r),
-            });
+            self.update_class(r, log, |set| set.with(choice))?;
             Ok((choice, Some((choice, true))))
         } else {
             match scope {
-                GatedScope::NewLevels => self.refused.insert((r, choice)),
+                GatedScope::Stationary | GatedScope::NewLevels => {
+                    self.refused.insert((self.classes.class(r), choice))
+                }
                 GatedScope::AllAdjacent => exec.refused.insert((r, choice)),
             };
             Ok((planned, Some((choice, false))))
         }
+    }
+
+    /// Whether one more signal at the allowed level `l` could change the level the agent picks
+    /// for `a` at `s_bar`: the expected value of sample information of that signal (the
+    /// quantity of Definition 4.4) is positive.
+    ///
+    /// With V fixed at the current values, Q(s̄, (a, l)) is affine in λ̂(proceed | s, a, l) = p̂
+    /// and the other levels' Q do not depend on it. With evidence n (a Beta belief of mean p̂),
+    /// one more signal moves p̂ to p⁺ = (n·p̂ + 1)/(n + 1) with probability p̂ and to
+    /// p⁻ = n·p̂/(n + 1) otherwise, so
+    /// EVSI = min_k Q_k(p̂) − [p̂·min_k Q_k(p⁺) + (1 − p̂)·min_k Q_k(p⁻)] ≥ 0 over the allowed
+    /// levels k. It is positive exactly when a possible signal moves the best allowed level,
+    /// and it vanishes as n grows unless p̂ sits on the tie between two levels (Proposition 1:
+    /// "EVSI = 0" in the limit). Levels without signals (manual, unsupervised) teach nothing.
+    fn informative(
+        &self,
+        cas: &Cas<'_>,
+        exec: &Execution,
+        s_bar: StateId,
+        a: ActionId,
+        l: Level,
+        allowed: LevelSet,
+    ) -> bool {
+        let levels = cas.parts().levels;
+        if !matches!(levels.mode(l), Mode::Verified | Mode::Supervised) {
+            return false;
+        }
+        let dm = cas.parts().domain;
+        let (s, _) = cas.index().split_state(s_bar);
+        let values = &exec.values;
+        let p = self.estimator.predict(dm, s, a, l).proceed();
+        let n = self.estimator.evidence(dm, s, a, l);
+        let others = allowed
+            .without(l)
+            .iter()
+            .filter_map(|k| cas.q_value(values, s_bar, a, k))
+            .filter(|q| q.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        let q_at = |proceed: f64| {
+            cas.q_value_with_proceed(values, s_bar, a, l, proceed.clamp(0.0, 1.0))
+                .filter(|q| q.is_finite())
+                .unwrap_or(f64::INFINITY)
+        };
+        let best = |proceed: f64| others.min(q_at(proceed));
+        let now = best(p);
+        if !now.is_finite() {
+            return false;
+        }
+        let (up, down) = ((n * p + 1.0) / (n + 1.0), n * p / (n + 1.0));
+        let after = p * best(up) + (1.0 - p) * best(down);
+        now - after > 1e-9 * (1.0 + now.abs())
+    }
+
+    /// The human withdrew `level` after stopping the agent at row `r`: remove it from κ on the
+    /// whole class of `r`, remember it as refused, and log the change. A row left without any
+    /// level keeps the manual levels (the human can always do the action); without a manual
+    /// level in ℒ it keeps the level.
+    fn withdraw(
+        &mut self,
+        world: &World,
+        r: usize,
+        level: Level,
+        log: &mut EpisodeLog,
+    ) -> Result<(), AgentError> {
+        let manual = world.levels.with_mode(Mode::Manual);
+        self.refused.insert((self.classes.class(r), level));
+        self.update_class(r, log, |set| {
+            let left = set.without(level);
+            if !left.is_empty() {
+                left
+            } else if !manual.is_empty() {
+                manual
+            } else {
+                set
+            }
+        })
+    }
+
+    /// Applies `change` to κ on every row of the class of `r`, logging each row that changed
+    /// (the row `r` first).
+    fn update_class(
+        &mut self,
+        r: usize,
+        log: &mut EpisodeLog,
+        change: impl Fn(LevelSet) -> LevelSet,
+    ) -> Result<(), AgentError> {
+        let rows = std::iter::once(r).chain(
+            self.classes
+                .rows_like(r)
+                .iter()
+                .copied()
+                .filter(|&x| x != r),
+        );
+        let rows: Vec<usize> = rows.collect();
+        for x in rows {
+            let (s, a) = {
+                let index = self.kappa.row_index();
+                (index.row_state(x), index.row_action(x))
+            };
+            let before = self.kappa.allowed_row(x);
+            let after = change(before);
+            if after != before {
+                self.kappa.set(s, a, after)?;
+                log.kappa_changes.push(KappaChange {
+                    state: s,
+                    action: a,
+                    before,
+                    after,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Re-plans from `s_bar` with every (s, a, l) stopped in this episode forbidden.

@@ -57,11 +57,18 @@ pub enum Exploration {
 /// ([`Exploration::Gated`]); see the crate documentation for the reading of the paper.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum GatedScope {
+    /// The paper's rule (§4.3, §5): every adjacent level is a candidate, allowed levels are
+    /// tried without asking and disallowed ones through the human's gate, until the pair is
+    /// λ-stationary (Definition 4.4). An allowed level stays a candidate only while one more
+    /// signal there could change the best level for (s̄, a) (its expected value of sample
+    /// information is positive); a disallowed level until the human has answered for it. So
+    /// exploration terminates because λ̂ converged, as Theorem 1's proof has it.
+    #[default]
+    Stationary,
     /// Only new levels: the adjacent levels outside κ(s, a) that the human has not refused for
     /// this (s, a) in the agent's lifetime (the trial). Choosing among allowed levels is left
     /// to the planner, so exploration stops once every adjacent level of every planned (s, a)
-    /// has been granted or refused (Theorem 1's "exploration will terminate").
-    #[default]
+    /// has been granted or refused, whether or not λ̂ has converged.
     NewLevels,
     /// Every adjacent level, allowed or not, at every step (refusals remembered for the
     /// episode only, so a real human, whose answer may change, is asked again in later

@@ -19,7 +19,7 @@ use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use cas_autonomy::{AutonomyProfile, Level, Levels};
+use cas_autonomy::{AutonomyProfile, KappaClasses, Level, Levels, Mode};
 use cas_domain::{ActionId, DomainModel, StateId};
 use cas_feedback::{FeedbackEstimator, Human, Signal};
 use serde::{Deserialize, Serialize};
@@ -27,8 +27,12 @@ use serde::{Deserialize, Serialize};
 use crate::observe::{EpisodeStart, Observer, StepStart};
 use crate::{ObservedHuman, Step};
 
-/// The version written in every record's `v` field; a reader refuses other versions.
-pub const LOG_VERSION: u32 = 1;
+/// The version written in every record's `v` field. Version 2 added `withdrawal` records; a
+/// reader accepts versions 1 and 2 and refuses others.
+pub const LOG_VERSION: u32 = 2;
+
+/// The oldest version a reader accepts (version 1 has no `withdrawal` records).
+pub const OLDEST_LOG_VERSION: u32 = 1;
 
 /// Which kind of human gave an answer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -53,7 +57,7 @@ impl HumanKind {
     }
 }
 
-/// Whether a record is a feedback signal or a permission answer.
+/// Whether a record is a feedback signal, a permission answer or a withdrawal answer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AnswerKind {
@@ -61,6 +65,8 @@ pub enum AnswerKind {
     Signal,
     /// [`Human::permit`].
     Permission,
+    /// [`Human::withdraw`], asked after every stop (⊖ or ⊘).
+    Withdrawal,
 }
 
 /// A signal as the log spells it: `none` (∅), `approve` (⊕), `disapprove` (⊖), `override` (⊘).
@@ -132,6 +138,9 @@ pub struct FeedbackRecord {
     /// Whether the level was granted (`permission` records only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub granted: Option<bool>,
+    /// Whether the level was withdrawn from κ(s, a) after a stop (`withdrawal` records only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub withdrawn: Option<bool>,
     /// The state's visible features, name → value.
     pub features: BTreeMap<String, String>,
     /// The state's hidden features (seen by the human, never by the agent), name → value.
@@ -146,14 +155,17 @@ pub enum Answer {
     Signal(Signal),
     /// A permission answer: granted or not.
     Permission(bool),
+    /// A withdrawal answer after a stop: withdrawn or not.
+    Withdrawal(bool),
 }
 
 impl Answer {
-    /// `signal` or `permission`.
+    /// `signal`, `permission` or `withdrawal`.
     pub fn kind(self) -> AnswerKind {
         match self {
             Answer::Signal(_) => AnswerKind::Signal,
             Answer::Permission(_) => AnswerKind::Permission,
+            Answer::Withdrawal(_) => AnswerKind::Withdrawal,
         }
     }
 }
@@ -256,26 +268,48 @@ impl FeedbackLog {
             };
             let record: FeedbackRecord = serde_json::from_str(raw)
                 .map_err(|e| invalid(format!("not a feedback record: {e}")))?;
-            if record.v != LOG_VERSION {
+            if !(OLDEST_LOG_VERSION..=LOG_VERSION).contains(&record.v) {
                 return Err(invalid(format!(
-                    "field `v`: log format version {} is not supported (this build reads {LOG_VERSION})",
+                    "field `v`: log format version {} is not supported (this build reads \
+                     {OLDEST_LOG_VERSION} to {LOG_VERSION})",
                     record.v
                 )));
             }
-            match (record.kind, record.signal, record.granted) {
-                (AnswerKind::Signal, Some(_), None) | (AnswerKind::Permission, None, Some(_)) => {}
-                (AnswerKind::Signal, _, _) => {
+            let fields = (
+                record.signal.is_some(),
+                record.granted.is_some(),
+                record.withdrawn.is_some(),
+            );
+            match (record.kind, fields) {
+                (AnswerKind::Signal, (true, false, false))
+                | (AnswerKind::Permission, (false, true, false))
+                | (AnswerKind::Withdrawal, (false, false, true)) => {}
+                (AnswerKind::Signal, _) => {
                     return Err(invalid(
-                        "a `signal` record needs the field `signal` and no field `granted`"
+                        "a `signal` record needs the field `signal` and neither `granted` nor \
+                         `withdrawn`"
                             .to_string(),
                     ));
                 }
-                (AnswerKind::Permission, _, _) => {
+                (AnswerKind::Permission, _) => {
                     return Err(invalid(
-                        "a `permission` record needs the field `granted` and no field `signal`"
+                        "a `permission` record needs the field `granted` and neither `signal` \
+                         nor `withdrawn`"
                             .to_string(),
                     ));
                 }
+                (AnswerKind::Withdrawal, _) => {
+                    return Err(invalid(
+                        "a `withdrawal` record needs the field `withdrawn` and neither \
+                         `signal` nor `granted`"
+                            .to_string(),
+                    ));
+                }
+            }
+            if record.kind == AnswerKind::Withdrawal && record.v < 2 {
+                return Err(invalid(
+                    "a `withdrawal` record needs log format version 2 (field `v`)".to_string(),
+                ));
             }
             records.push(LoggedRecord { line, record });
         }
@@ -352,8 +386,8 @@ fn resolve_record(
             levels.names().join(", ")
         ))
     })?;
-    let answer = match (r.signal, r.granted) {
-        (Some(s), _) => {
+    let answer = match (r.signal, r.granted, r.withdrawn) {
+        (Some(s), _, _) => {
             let signal = Signal::from(s);
             let mode = levels.mode(level);
             if !signal.possible_at(mode) {
@@ -364,8 +398,18 @@ fn resolve_record(
             }
             Answer::Signal(signal)
         }
-        (None, Some(g)) => Answer::Permission(g),
-        (None, None) => unreachable!("checked by FeedbackLog::parse"),
+        (None, Some(g), _) => Answer::Permission(g),
+        (None, None, Some(w)) => {
+            if levels.mode(level) == cas_autonomy::Mode::Manual {
+                return Err(invalid(format!(
+                    "field `withdrawn`: level `{}` is manual: the human never stops it, so it \
+                     is never withdrawn",
+                    r.level
+                )));
+            }
+            Answer::Withdrawal(w)
+        }
+        (None, None, None) => unreachable!("checked by FeedbackLog::parse"),
     };
     Ok(ResolvedRecord {
         line: logged.line,
@@ -403,9 +447,10 @@ pub fn record_of(
             features.insert(name, value);
         }
     }
-    let (signal, granted) = match answer {
-        Answer::Signal(s) => (Some(s.into()), None),
-        Answer::Permission(g) => (None, Some(g)),
+    let (signal, granted, withdrawn) = match answer {
+        Answer::Signal(s) => (Some(s.into()), None, None),
+        Answer::Permission(g) => (None, Some(g), None),
+        Answer::Withdrawal(w) => (None, None, Some(w)),
     };
     FeedbackRecord {
         v: LOG_VERSION,
@@ -421,6 +466,7 @@ pub fn record_of(
         level: levels.name(level).to_string(),
         signal,
         granted,
+        withdrawn,
         features,
         hidden_features,
     }
@@ -592,6 +638,14 @@ impl<H: ObservedHuman> Human for LoggingHuman<'_, H> {
         }
         granted
     }
+
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        let withdrawn = self.inner.withdraw(s, a, level, signal);
+        if self.inner.halt().is_none() {
+            self.record(s, a, level, Answer::Withdrawal(withdrawn));
+        }
+        withdrawn
+    }
 }
 
 impl<H: ObservedHuman> Observer for LoggingHuman<'_, H> {
@@ -633,52 +687,79 @@ pub struct WarmStart {
     pub already_allowed: usize,
     /// Refused permissions (read, but they change nothing: see [`warm_start`]).
     pub refusals: usize,
+    /// Withdrawals that narrowed κ.
+    pub withdrawals: usize,
 }
 
 /// Feeds a log into a fresh agent's knowledge before its first episode: every signal into
-/// `estimator` (λ̂ is fitted from them at the first episode start) and every granted permission
-/// into `kappa` (κ only grows, as under gated exploration). Records are applied in file order.
+/// `estimator` (λ̂ is fitted from them at the first episode start), every granted permission
+/// into `kappa` and every withdrawal out of it, each on the whole class of its row in
+/// `classes` (as the agent applies them). Records are applied in file order.
 ///
-/// Refusals change nothing: κ never shrinks, and the agent's memory of refusals (under
-/// `GatedScope::NewLevels`) belongs to one agent's lifetime, so a warm-started agent may ask
-/// again.
+/// Refusals change nothing: the agent's memory of refusals belongs to one agent's lifetime,
+/// so a warm-started agent may ask again. A withdrawal that would leave no level keeps the
+/// manual levels, as during an episode.
 ///
 /// The whole log is checked before anything is applied, so on error neither `kappa` nor
 /// `estimator` has changed.
 ///
 /// # Errors
 /// [`LogError::Invalid`] naming the file and line of the first record the domain does not fit
-/// ([`FeedbackLog::resolve`]) or that the estimator refuses.
+/// ([`FeedbackLog::resolve`]) or that the estimator refuses, or `classes` made for another
+/// number of rows than `kappa`.
 pub fn warm_start(
     log: &FeedbackLog,
     dm: &DomainModel,
     levels: &Levels,
     kappa: &mut AutonomyProfile,
+    classes: &KappaClasses,
     estimator: &mut dyn FeedbackEstimator,
 ) -> Result<WarmStart, LogError> {
     let resolved = log.resolve(dm, levels)?;
+    if classes.n_rows() != kappa.row_index().n_rows() {
+        return Err(LogError::Invalid {
+            path: log.path.clone(),
+            line: 0,
+            message: format!(
+                "the κ classes cover {} rows, κ has {}",
+                classes.n_rows(),
+                kappa.row_index().n_rows()
+            ),
+        });
+    }
+    let manual = levels.with_mode(Mode::Manual);
     let mut out = WarmStart::default();
     for r in &resolved {
+        let invalid = |message: String| LogError::Invalid {
+            path: log.path.clone(),
+            line: r.line,
+            message,
+        };
+        let row = dm
+            .row_of(r.state, r.action)
+            .expect("resolved records are applicable");
+        let class: Vec<(StateId, ActionId)> = classes
+            .rows_like(row)
+            .iter()
+            .map(|&x| {
+                let index = kappa.row_index();
+                (index.row_state(x), index.row_action(x))
+            })
+            .collect();
         match r.answer {
             Answer::Signal(signal) => {
                 estimator
                     .observe(dm, r.state, r.action, r.level, signal)
-                    .map_err(|e| LogError::Invalid {
-                        path: log.path.clone(),
-                        line: r.line,
-                        message: format!("the estimator refuses the signal: {e}"),
-                    })?;
+                    .map_err(|e| invalid(format!("the estimator refuses the signal: {e}")))?;
                 out.signals += 1;
             }
             Answer::Permission(true) => {
-                let added =
-                    kappa
-                        .grant(r.state, r.action, r.level)
-                        .map_err(|e| LogError::Invalid {
-                            path: log.path.clone(),
-                            line: r.line,
-                            message: format!("cannot grant the level: {e}"),
-                        })?;
+                let mut added = false;
+                for &(s, a) in &class {
+                    added |= kappa
+                        .grant(s, a, r.level)
+                        .map_err(|e| invalid(format!("cannot grant the level: {e}")))?;
+                }
                 if added {
                     out.grants += 1;
                 } else {
@@ -686,6 +767,24 @@ pub fn warm_start(
                 }
             }
             Answer::Permission(false) => out.refusals += 1,
+            Answer::Withdrawal(false) => {}
+            Answer::Withdrawal(true) => {
+                for &(s, a) in &class {
+                    let before = kappa.allowed(s, a);
+                    let left = before.without(r.level);
+                    let after = if !left.is_empty() {
+                        left
+                    } else if !manual.is_empty() {
+                        manual
+                    } else {
+                        before
+                    };
+                    kappa
+                        .set(s, a, after)
+                        .map_err(|e| invalid(format!("cannot withdraw the level: {e}")))?;
+                }
+                out.withdrawals += 1;
+            }
         }
     }
     Ok(out)

@@ -4,7 +4,7 @@
 
 use std::collections::VecDeque;
 
-use cas_autonomy::{KappaRules, Level, LevelSet, Mode, RowIndex};
+use cas_autonomy::{AutonomyProfile, KappaRules, Level, LevelSet, Mode, RowIndex};
 use cas_compose::{CasIndex, OverrideEffect};
 use cas_domain::{DomainModel, Ssp, StateId, Successor};
 use cas_feedback::HumanTruth;
@@ -14,13 +14,26 @@ use crate::agent::compose;
 use crate::{AgentError, EpisodeLog, Plan, World};
 
 /// The competence χ(s̄, a) of a CAS (Definition 4.3) for every CAS state s̄ and every domain
-/// action a applicable at s: the least-cost level given perfect knowledge of the human,
+/// action a applicable at s: the least-cost level given perfect knowledge of the human's
+/// feedback,
 ///
 /// χ(s̄, a) = argmin over l ∈ κᴴ(s, a) of q(s̄, (a, l); λᴴ),
 ///
-/// where q is the one-step backup of the CAS composed with λ = λᴴ and κ = κᴴ and solved
-/// exactly. The argmin is over κᴴ (the levels the human would ever allow): a level outside it
-/// is never available to the system, whatever it costs.
+/// where q is the one-step backup of the CAS composed with λ = λᴴ and solved exactly. The
+/// argmin is over κᴴ (the levels the human would ever allow): a level outside it is never
+/// available to the system, whatever it costs (and Eq. 1 prices the unsupervised level
+/// without the human, so an argmin over all of ℒ would call every action competent alone).
+///
+/// # Which κ the continuation follows ([`CompetenceBasis`])
+/// Definition 4.3 is the competence *of the CAS S*, given perfect knowledge of λᴴ; S's
+/// policies are those of Π_κ, and level-optimality (Definition 4.5) compares S's own π*
+/// ∈ Π_κ with χ. So by default ([`CompetenceBasis::AgentKappa`]) the values after the first
+/// step are those of the CAS with the agent's current κ and λ = λᴴ: χ says which level the
+/// agent should pick for its action if it knew the human's feedback exactly, everything else
+/// being as the agent is allowed to do it. [`CompetenceBasis::HumanKappa`] takes them under κᴴ
+/// instead (a system that also knew every level the human would ever allow, for every other
+/// action): a stricter reading, under which a plan can only be level-optimal once κ holds χ
+/// for pairs the plan never executes.
 ///
 /// # Ties
 /// Levels whose q is within twice the solver's proven precision bound of the minimum (plus
@@ -41,7 +54,7 @@ pub struct Competence {
 
 impl Competence {
     /// Solves the CAS of `world` under the human's truth (λᴴ, κᴴ) with `solver` (always over
-    /// every state: `envelope` is ignored) and derives χ.
+    /// every state: `envelope` is ignored) and derives χ ([`CompetenceBasis::HumanKappa`]).
     ///
     /// χ depends on the task: for random tasks compute it per goal.
     ///
@@ -53,6 +66,22 @@ impl Competence {
         truth: &HumanTruth,
         solver: &SolverConfig,
     ) -> Result<Competence, AgentError> {
+        Competence::compute_under(world, truth, None, solver)
+    }
+
+    /// χ with the values after the first step taken under `kappa` (the agent's current κ:
+    /// [`CompetenceBasis::AgentKappa`]) and λᴴ, or under κᴴ when `kappa` is `None`; the argmin
+    /// is over κᴴ(s, a) either way. χ then depends on κ as well as on the task: recompute it
+    /// when κ changes.
+    ///
+    /// # Errors
+    /// As [`Competence::compute`], and a `kappa` made for another domain layout.
+    pub fn compute_under(
+        world: &World,
+        truth: &HumanTruth,
+        kappa: Option<&AutonomyProfile>,
+        solver: &SolverConfig,
+    ) -> Result<Competence, AgentError> {
         let context = "competence";
         let dm = world.domain;
         let levels = world.levels;
@@ -62,7 +91,7 @@ impl Competence {
         };
         let lambda_h = truth.profile(dm, levels).map_err(truth_err)?;
         let kappa_h = truth.kappa_profile(dm, levels).map_err(truth_err)?;
-        let cas = compose(world, &kappa_h, &lambda_h, context)?;
+        let cas = compose(world, kappa.unwrap_or(&kappa_h), &lambda_h, context)?;
         let model = SparseSsp::compile(&cas).map_err(|source| AgentError::Compile {
             context: context.to_string(),
             source,
@@ -158,6 +187,17 @@ impl Competence {
     pub fn optimal_cost(&self) -> f64 {
         self.values[self.initial_state.index()]
     }
+}
+
+/// Which κ the values of the competence χ follow after the first step (see [`Competence`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CompetenceBasis {
+    /// The agent's current κ: Definition 4.3's competence of the CAS as it is, with perfect
+    /// knowledge of λᴴ.
+    #[default]
+    AgentKappa,
+    /// κᴴ: as if the agent also knew every level the human would allow, for every action.
+    HumanKappa,
 }
 
 /// The level-optimality of `plan` over the CAS states marked in `subset`: the fraction of them

@@ -101,6 +101,10 @@ impl Human for Unobserved<'_> {
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
         self.0.permit(s, a, level)
     }
+
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        self.0.withdraw(s, a, level, signal)
+    }
 }
 
 impl Observer for Unobserved<'_> {}

@@ -36,7 +36,8 @@ pub enum Fallback {
     Fixed {
         /// Give the proceeding signal (⊕, ∅) if true, the stopping one (⊖, ⊘) if false.
         proceed: bool,
-        /// Grant every permission if true, refuse every one if false.
+        /// Grant every permission if true, refuse every one if false; a human that refuses
+        /// also withdraws the level after every stop, one that grants never does.
         grant: bool,
     },
 }
@@ -119,6 +120,7 @@ impl<'a> ReplayHuman<'a> {
         let what = match kind {
             AnswerKind::Signal => "signal",
             AnswerKind::Permission => "permission answer",
+            AnswerKind::Withdrawal => "withdrawal answer",
         };
         self.halt = Some(format!(
             "the feedback log {} has no {what} for action `{}` in state `{}` at level `{}` \
@@ -175,6 +177,21 @@ impl Human for ReplayHuman<'_> {
             }
             Fallback::Simulated(truth) => truth.permit(s, a, level),
             Fallback::Fixed { grant, .. } => *grant,
+        }
+    }
+
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        let q = (s, a, level, AnswerKind::Withdrawal);
+        if let Some(Answer::Withdrawal(withdrawn)) = self.next(q) {
+            return withdrawn;
+        }
+        match &mut self.fallback {
+            Fallback::Stop => {
+                self.stop(q);
+                false
+            }
+            Fallback::Simulated(truth) => truth.withdraw(s, a, level, signal),
+            Fallback::Fixed { grant, .. } => !*grant,
         }
     }
 }

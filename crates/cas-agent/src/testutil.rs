@@ -200,6 +200,9 @@ pub struct ScriptedHuman {
     pub permits: bool,
     pub feedback_calls: Vec<(StateId, ActionId, Level, f64)>,
     pub permit_calls: Vec<(StateId, ActionId, Level)>,
+    /// The answer to every withdrawal question (asked after each ⊖ or ⊘).
+    pub withdraws: bool,
+    pub withdraw_calls: Vec<(StateId, ActionId, Level, Signal)>,
 }
 
 impl ScriptedHuman {
@@ -223,5 +226,10 @@ impl Human for ScriptedHuman {
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
         self.permit_calls.push((s, a, level));
         self.permits
+    }
+
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        self.withdraw_calls.push((s, a, level, signal));
+        self.withdraws
     }
 }

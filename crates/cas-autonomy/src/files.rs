@@ -16,8 +16,8 @@ use crate::rules::{
     quoted,
 };
 use crate::{
-    Adjacency, AutonomyProfile, Level, LevelSet, Levels, LevelsError, Mode, SwitchCost,
-    UnknownLevel,
+    Adjacency, AutonomyProfile, KappaClasses, Level, LevelSet, Levels, LevelsError, Mode,
+    SwitchCost, UnknownLevel,
 };
 
 #[derive(Deserialize)]
@@ -44,8 +44,11 @@ enum AdjacencyFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct KappaFile {
-    default: Vec<String>,
+    default: LevelList,
     rules: Vec<KappaRule>,
+    /// Written as a plain list; absent means no generalisation.
+    #[serde(default, deserialize_with = "present")]
+    generalize: Option<Vec<String>>,
 }
 
 #[derive(Deserialize)]
@@ -53,7 +56,51 @@ struct KappaFile {
 struct KappaRule {
     when: BTreeMap<String, Vec<String>>,
     actions: ActionFilter,
-    allow: Vec<String>,
+    allow: LevelList,
+}
+
+/// A field that is written without `Some(…)` but may be absent.
+fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    T::deserialize(d).map(Some)
+}
+
+/// A set of levels as a rule file writes it: the level names, or `UpTo("name")`, that level
+/// and every level before it in ℒ's order (a downward-closed set: "allowed to operate at level
+/// 3" allows every level up to 3).
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+#[serde(untagged, expecting = "a list of level names, or UpTo(\"level\")")]
+pub enum LevelList {
+    /// Exactly these levels.
+    Names(Vec<String>),
+    /// A level and every level before it.
+    Range(LevelRange),
+}
+
+/// The ranges a [`LevelList`] may name.
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+pub enum LevelRange {
+    /// `UpTo("name")`: the level `name` and every level before it in ℒ's order.
+    UpTo(String),
+}
+
+impl LevelList {
+    /// The names as written (for a range, its one name).
+    fn names(&self) -> &[String] {
+        match self {
+            LevelList::Names(names) => names,
+            LevelList::Range(LevelRange::UpTo(name)) => std::slice::from_ref(name),
+        }
+    }
+}
+
+impl From<Vec<String>> for LevelList {
+    fn from(names: Vec<String>) -> LevelList {
+        LevelList::Names(names)
+    }
 }
 
 /// The contents of `levels.ron`: the levels ℒ with their adjacency, and μ.
@@ -227,6 +274,8 @@ fn nth_after(
 #[derive(Clone, Debug, PartialEq)]
 pub struct KappaRules {
     rules: FirstMatch<LevelSet>,
+    /// The schema indices of `generalize`, or `None` without the field.
+    generalize: Option<Vec<usize>>,
 }
 
 impl KappaRules {
@@ -254,6 +303,12 @@ impl KappaRules {
         )
         .map_err(|e| errors.extend(e))
         .ok();
+        let generalize = file
+            .generalize
+            .map(|names| generalized_features(src, dm, &names).map_err(|e| errors.extend(e)))
+            .transpose()
+            .ok()
+            .flatten();
         let mut rules = Vec::with_capacity(file.rules.len());
         for (k, rule) in file.rules.into_iter().enumerate() {
             // Located only on a problem: searching for the k-th `when` is a scan of the file.
@@ -283,9 +338,30 @@ impl KappaRules {
         match default {
             Some(default) if errors.is_empty() => Ok(KappaRules {
                 rules: FirstMatch::new(rules, default),
+                generalize,
             }),
             _ => Err(in_file_order(errors)),
         }
+    }
+
+    /// Which rows κ updates apply to together: with `generalize: [f, …]`, every row whose
+    /// state agrees with the updated one on all visible features but f, … (same action); without
+    /// the field, each (s, a) alone.
+    pub fn classes(&self, dm: &DomainModel) -> KappaClasses {
+        match &self.generalize {
+            Some(features) => KappaClasses::by_features(dm, features),
+            None => KappaClasses::singletons(dm.n_rows()),
+        }
+    }
+
+    /// The names of the features κ updates generalise over (`None`: no `generalize` field).
+    pub fn generalized<'d>(&self, dm: &'d DomainModel) -> Option<Vec<&'d str>> {
+        self.generalize.as_ref().map(|features| {
+            features
+                .iter()
+                .map(|&f| dm.schema().names()[f].as_str())
+                .collect()
+        })
     }
 
     /// κ₀ for every row of `dm` (the model the rules were compiled for, or a retargeted copy).
@@ -311,7 +387,61 @@ impl KappaRules {
     }
 }
 
-/// Resolves a list of level names into a non-empty set; errors are located at each bad name
+/// Resolves the feature names of `generalize` into schema indices.
+///
+/// # Errors
+/// Every unknown, hidden or repeated name, located at the name after `generalize`.
+fn generalized_features(
+    src: &SourceFile,
+    dm: &DomainModel,
+    names: &[String],
+) -> Result<Vec<usize>, Vec<FileError>> {
+    let schema = dm.schema();
+    let mut out = Vec::with_capacity(names.len());
+    let problems: Vec<Option<String>> = names
+        .iter()
+        .map(|name| match schema.index(name) {
+            None => Some(format!(
+                "generalize: unknown feature `{name}` (known: {})",
+                schema.names().join(", ")
+            )),
+            Some(f) if schema.is_hidden(f) => Some(format!(
+                "generalize: feature `{name}` is hidden from the agent, which never tells \
+                 states apart by it; leave it out"
+            )),
+            Some(f) if out.contains(&f) => {
+                Some(format!("generalize: feature `{name}` is listed twice"))
+            }
+            Some(f) => {
+                out.push(f);
+                None
+            }
+        })
+        .collect();
+    if problems.iter().all(Option::is_none) {
+        return Ok(out);
+    }
+    // Every name is located, each after the previous one, so a repeat is reported at itself.
+    let mut cursor = src.locate("generalize", 0);
+    let mut errors = Vec::new();
+    for (name, problem) in names.iter().zip(problems) {
+        let e = error_after(
+            src,
+            cursor,
+            &quoted(name),
+            problem.clone().unwrap_or_default(),
+        );
+        if e.line > 0 {
+            cursor = Some(just_after((e.line, e.column)));
+        }
+        if problem.is_some() {
+            errors.push(e);
+        }
+    }
+    Err(errors)
+}
+
+/// Resolves a [`LevelList`] into a non-empty set; errors are located at each bad name
 /// (searched in order from `from`, which is computed only if there is a problem) or, for an
 /// empty list, at the first `[` after `from`.
 ///
@@ -322,15 +452,19 @@ pub fn level_set(
     from: impl FnOnce() -> Option<(usize, usize)>,
     context: &str,
     levels: &Levels,
-    names: &[String],
+    list: &LevelList,
 ) -> Result<LevelSet, Vec<FileError>> {
+    let names = list.names();
     let mut set = LevelSet::EMPTY;
     let mut unknown: Vec<&str> = Vec::new();
     for name in names {
         match levels.level(name) {
-            Some(l) => {
-                set.insert(l);
-            }
+            Some(l) => match list {
+                LevelList::Names(_) => {
+                    set.insert(l);
+                }
+                LevelList::Range(LevelRange::UpTo(_)) => set = LevelSet::first(l.index() + 1),
+            },
             None => unknown.push(name),
         }
     }

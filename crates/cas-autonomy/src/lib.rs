@@ -17,11 +17,13 @@ mod files;
 mod level;
 mod profile;
 pub mod rules;
+mod share;
 
 pub use cost::{AutonomyCost, SwitchCost};
-pub use files::{KappaRules, LevelsConfig};
+pub use files::{KappaRules, LevelList, LevelRange, LevelsConfig};
 pub use level::{Adjacency, Level, LevelSet, Levels, LevelsError, Mode, UnknownLevel};
 pub use profile::{AutonomyProfile, KappaError, RowIndex};
+pub use share::KappaClasses;
 
 #[cfg(test)]
 mod testutil;

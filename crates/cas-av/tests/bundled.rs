@@ -415,6 +415,8 @@ struct KappaRule {
 struct KappaFile {
     default: Vec<String>,
     rules: Vec<KappaRule>,
+    #[serde(default)]
+    generalize: Vec<String>,
 }
 
 #[derive(Deserialize)]
@@ -555,15 +557,14 @@ fn casjl_disapproves(st: &RoadState, action: &str) -> bool {
 }
 
 /// κᴴ as docs/domains.md derives it.
-fn expected_allow(st: &RoadState, action: &str, disapproved: bool) -> Vec<String> {
+fn expected_allow(st: &RoadState, disapproved: bool) -> Vec<String> {
     let in_lane = matches!(st.position, Position::Lane(_));
-    let vehicle_in_view = matches!(st.oncoming, Oncoming::Vehicle(_));
     let levels: &[&str] = match () {
         _ if st.position == Position::Crashed => &ALL,
         _ if disapproved && in_lane => &["none"],
         _ if disapproved => &["none", "verified"],
-        _ if action == "go" && vehicle_in_view && in_lane => &["none", "supervised"],
-        _ if action == "go" && vehicle_in_view => &["none", "verified", "supervised"],
+        // An approved action at any level (§6: the learned pass is "solely taken in
+        // unsupervised autonomy"), `go` with a vehicle in view included.
         _ if in_lane => &["none", "supervised", "unsupervised"],
         _ => &ALL,
     };
@@ -616,11 +617,7 @@ fn the_simulated_human_follows_the_authors_rules_and_ignores_location() {
             } else {
                 assert_eq!(!approve, casjl_disapproves(&st, action), "{name} {action}");
             }
-            assert_eq!(
-                allow,
-                expected_allow(&st, action, !approve),
-                "{name} {action}"
-            );
+            assert_eq!(allow, expected_allow(&st, !approve), "{name} {action}");
             disapproved += usize::from(!approve);
         }
     }
@@ -638,6 +635,8 @@ fn kappa_zero_is_verified_before_the_lane_and_supervised_inside_it() {
     let av = av();
     let dm = av.domain_model();
     let kappa: KappaFile = parse("kappa.ron");
+    // κ updates generalise over the map location and nothing else (§6).
+    assert_eq!(kappa.generalize, ["location"]);
     let levels = level_names();
     let compiled: Vec<_> = kappa
         .rules

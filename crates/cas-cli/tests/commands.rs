@@ -68,7 +68,7 @@ fn inspect_reports_bad_ron_with_file_line_and_column() {
     ] {
         let mut text = fs::read_to_string(root().join("domains/campus").join(f)).unwrap();
         if f == "kappa.ron" {
-            text = text.replace("default: [", "defualt: [");
+            text = text.replace("default: UpTo", "defualt: UpTo");
         }
         fs::write(tmp.path().join(f), text).unwrap();
     }

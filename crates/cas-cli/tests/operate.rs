@@ -120,12 +120,13 @@ fn session(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap()
 }
 
-/// Answers every question by the script: disapprove every second verified question, refuse
-/// every second permission question, otherwise the first key (approve, let it run, grant, take over).
-/// Returns the keys sent, in order.
+/// Answers every question by the script: approve the first verified question and disapprove
+/// the others, refuse every second permission question, withdraw the level after every second
+/// stop, otherwise
+/// the first key (approve, let it run, grant, take over). Returns the keys sent, in order.
 fn operate(tui: &mut Tui) -> Vec<char> {
     let mut sent = Vec::new();
-    let (mut verified, mut permissions) = (0, 0);
+    let (mut verified, mut permissions, mut stops) = (0, 0, 0);
     for n in 1.. {
         if !tui.wait_for(&format!("Question {n}:")) {
             break;
@@ -133,7 +134,7 @@ fn operate(tui: &mut Tui) -> Vec<char> {
         let screen = tui.contents();
         let key = if screen.contains("[a] approve ⊕") {
             verified += 1;
-            if verified % 2 == 0 { 'd' } else { 'a' }
+            if verified == 1 { 'a' } else { 'd' }
         } else if screen.contains("[l] let it run ∅") {
             'l'
         } else if screen.contains("[y] grant") {
@@ -141,6 +142,9 @@ fn operate(tui: &mut Tui) -> Vec<char> {
             if permissions % 2 == 0 { 'n' } else { 'y' }
         } else if screen.contains("[t] take over") {
             't'
+        } else if screen.contains("[k] keep the level") {
+            stops += 1;
+            if stops % 2 == 0 { 'w' } else { 'k' }
         } else {
             panic!("question {n} offers no known key:\n{screen}");
         };
@@ -156,7 +160,9 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("operator");
     let out_s = out.to_str().unwrap();
-    let mut args = TASK.to_vec();
+    // d → s, the experiment's task: it crosses the road, where the human takes over.
+    let task = ["operate", "campus-single", "--start", "d", "--goal", "s"];
+    let mut args = task.to_vec();
     args.extend(["--out", out_s]);
     let mut tui = Tui::spawn(&args);
 
@@ -165,11 +171,11 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
     assert!(tui.wait_for("Question 1:"));
     let first = tui.contents();
     for expected in [
-        "cas operate · campus · episode 1/1 · step 1",
+        "cas operate · campus · episode 1/1 · step ",
         " map ",
         "@",
         "G",
-        "State      d",
+        "State      (6,5) west closed",
         "region: ",
         "Action     ",
         "λ̂          ",
@@ -197,7 +203,7 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
     // The script reached every kind of question: permissions granted and refused, approvals
     // and disapprovals at verified levels, and (after a disapproval left only the manual
     // level) a take-over.
-    for key in ['y', 'n', 'a', 'd', 't'] {
+    for key in ['y', 'n', 'a', 'd', 'k', 'w', 't'] {
         assert!(sent.contains(&key), "no {key:?} in {sent:?}");
     }
     assert_eq!(log.len(), answers.len());
@@ -209,13 +215,15 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
             'l' => ("signal", serde_json::json!("none")),
             'y' => ("permission", serde_json::json!(true)),
             'n' => ("permission", serde_json::json!(false)),
+            'k' => ("withdrawal", serde_json::json!(false)),
+            'w' => ("withdrawal", serde_json::json!(true)),
             other => panic!("unexpected key {other}"),
         };
         assert_eq!(record["kind"], expected.0);
-        let field = if expected.0 == "signal" {
-            "signal"
-        } else {
-            "granted"
+        let field = match expected.0 {
+            "signal" => "signal",
+            "permission" => "granted",
+            _ => "withdrawn",
         };
         assert_eq!(record[field], expected.1, "{record}");
         assert!(record["time"].as_str().unwrap().ends_with('Z'));
@@ -229,7 +237,7 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
     let replayed_dir = dir.path().join("replay");
     let log_path = out.join("feedback.jsonl");
     let o = Command::new(env!("CARGO_BIN_EXE_cas"))
-        .args(TASK)
+        .args(task)
         .args(["--replay", log_path.to_str().unwrap(), "--fallback", "stop"])
         .args(["--out", replayed_dir.to_str().unwrap()])
         .output()

@@ -4,7 +4,7 @@ use std::fmt;
 
 use cas_autonomy::{AutonomyCost, AutonomyProfile, Level, Levels, Mode};
 use cas_domain::{ActionId, DomainModel, Ssp, StateId, Successor};
-use cas_feedback::{FeedbackProfile, HumanCost, HumanTransition, Signal};
+use cas_feedback::{FeedbackProfile, HumanCost, HumanTransition, Signal, SignalDist};
 
 use crate::{CasConfig, OverrideEffect};
 
@@ -283,6 +283,18 @@ impl<'a> Cas<'a> {
 
     /// Appends T̄((s, ·), (a, l), ·) for domain row `r` = (s, a).
     fn outcomes(&self, s: StateId, r: usize, l: Level, acc: &mut Vec<Successor>) {
+        self.outcomes_with(s, r, l, self.parts.feedback.get_row(r, l), acc);
+    }
+
+    /// [`Cas::outcomes`] with λ(· | s, a, l) = `lambda`.
+    fn outcomes_with(
+        &self,
+        s: StateId,
+        r: usize,
+        l: Level,
+        lambda: SignalDist,
+        acc: &mut Vec<Successor>,
+    ) {
         let dm = self.parts.domain;
         let start = acc.len();
         let scaled = |acc: &mut Vec<Successor>, w: f64, from: &[Successor]| {
@@ -295,7 +307,6 @@ impl<'a> Cas<'a> {
                 x.prob *= w;
             }
         };
-        let lambda = self.parts.feedback.get_row(r, l);
         let t = dm.row_successors(r);
         match self.parts.levels.mode(l) {
             Mode::Manual => tau(acc, 1.0),
@@ -403,6 +414,51 @@ impl<'a> Cas<'a> {
         self.outcomes(ds, r, l, &mut acc);
         let future: f64 = acc.iter().map(|x| x.prob * values[x.state.index()]).sum();
         Some(self.cost_of(ds, previous, r, a, l) + future)
+    }
+
+    /// [`Cas::q_value`] with λ(proceed | s, a, l) replaced by `proceed` (the probability of ⊕
+    /// at a verified level, of ∅ at a supervised one; ignored at levels without signals): the
+    /// q-value the agent would have after learning that λ. Q is affine in `proceed`, which
+    /// is what the value of one more signal is computed from.
+    ///
+    /// # Panics
+    /// As [`Cas::q_value`], and if `proceed` is not in [0, 1].
+    pub fn q_value_with_proceed(
+        &self,
+        values: &[f64],
+        s: StateId,
+        a: ActionId,
+        l: Level,
+        proceed: f64,
+    ) -> Option<f64> {
+        assert!(
+            (0.0..=1.0).contains(&proceed),
+            "a probability lies in [0, 1], got {proceed}"
+        );
+        assert_eq!(
+            values.len(),
+            self.n_states(),
+            "values must have one entry per CAS state"
+        );
+        let (ds, previous) = self.index.split_state(s);
+        if l.index() >= self.index.n_levels {
+            return None;
+        }
+        let r = self.parts.domain.row_of(ds, a)?;
+        if self.parts.domain.is_goal(ds) {
+            return Some(0.0);
+        }
+        let lambda = SignalDist::of_mode(self.parts.levels.mode(l), proceed);
+        let mut acc = Vec::new();
+        self.outcomes_with(ds, r, l, lambda, &mut acc);
+        let future: f64 = acc.iter().map(|x| x.prob * values[x.state.index()]).sum();
+        let rho = self.parts.human_cost;
+        let signals = if rho.has_signal_costs() {
+            rho.expected_signal_cost(&lambda)
+        } else {
+            0.0
+        };
+        Some(self.cost_with_signal_part(ds, previous, r, a, l, signals) + future)
     }
 
     /// Q(s̄, (a, l)) for every level l, in level order; `None` if `a` is not applicable in s.

@@ -30,5 +30,7 @@ pub use run::{
     RunError, RunMode, RunOptions, RunSummary, SolveMs, SolveTimings, TrialSeeds, level_table,
     plan, run,
 };
-pub use spec::{ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant};
+pub use spec::{
+    CompetenceSpec, ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant,
+};
 pub use sweep::{SweepSummary, run_sweep};

@@ -12,7 +12,7 @@ use cas_agent::metrics::{
 };
 use cas_agent::{Agent, AgentConfig, AgentError, EpisodeLog, SolveTimes};
 use cas_agent::{FeedbackLog, LogError, Plan, World, warm_start};
-use cas_autonomy::Level;
+use cas_autonomy::{AutonomyProfile, Level};
 use cas_domain::{ActionId, DomainModel, StateId};
 use cas_feedback::{Human, HumanTruth};
 use cas_report::{
@@ -26,7 +26,7 @@ use serde::Serialize;
 use crate::bundle::{Domain, DomainBundle};
 use crate::progress::{Progress, ProgressMode};
 use crate::rundir::{self, GitInfo, RunDirError, Utc, write_atomic};
-use crate::spec::{ExperimentSpec, LoadedSpec, SpecError, SpecOrigin, TaskSpec};
+use crate::spec::{CompetenceSpec, ExperimentSpec, LoadedSpec, SpecError, SpecOrigin, TaskSpec};
 
 /// The streams of trial K: `3K + AGENT_STREAM` etc.
 pub const STREAMS_PER_TRIAL: u64 = 3;
@@ -324,6 +324,16 @@ impl Human for SimulatedHuman {
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
         self.truth.permit(s, a, level)
     }
+
+    fn withdraw(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        signal: cas_feedback::Signal,
+    ) -> bool {
+        self.truth.withdraw(s, a, level, signal)
+    }
 }
 
 /// χ per goal set, shared by the trials (χ does not depend on the start state: the truth CAS is
@@ -352,6 +362,37 @@ impl CompetenceCache {
                 .map_err(|e| e.to_string())
         })
         .clone()
+    }
+}
+
+/// χ of one trial's agent (`CompetenceSpec::AgentKappa`): per goal set, the last κ it was
+/// computed for and the result, recomputed when the episode-start κ differs.
+#[derive(Default)]
+struct AgentCompetence {
+    #[allow(clippy::type_complexity)]
+    slots: BTreeMap<Vec<StateId>, (AutonomyProfile, Arc<Competence>)>,
+}
+
+impl AgentCompetence {
+    fn get(
+        &mut self,
+        world: &World,
+        truth: &HumanTruth,
+        kappa: &AutonomyProfile,
+        solver: &cas_solver::SolverConfig,
+    ) -> Result<Arc<Competence>, String> {
+        let goals = world.domain.goals();
+        if let Some((k, chi)) = self.slots.get(&goals)
+            && k == kappa
+        {
+            return Ok(Arc::clone(chi));
+        }
+        let chi = Arc::new(
+            Competence::compute_under(world, truth, Some(kappa), solver)
+                .map_err(|e| e.to_string())?,
+        );
+        self.slots.insert(goals, (kappa.clone(), Arc::clone(&chi)));
+        Ok(chi)
     }
 }
 
@@ -636,6 +677,9 @@ fn episode_rows(
             counts[signal.index()] += 1;
             writer.feedback(&row(step.level, signal))?;
         }
+        if step.withdrawn {
+            writer.feedback(&row(step.level, cas_report::Signal::Withdraw))?;
+        }
     }
     // Requests made after execution (the authors' update) are logged at step = steps.
     for req in log.permission_requests.iter().skip(perms) {
@@ -706,10 +750,13 @@ fn run_trial(shared: &Shared<'_>, trial: u32) -> Result<TrialOutcome, RunError> 
         .estimator(base)
         .map_err(|e| task_err(0, e.to_string()))?;
     let mut kappa0 = bundle.kappa0(base);
+    let classes = bundle.kappa.classes(base);
     if let Some(log) = shared.feedback_log {
-        warm_start(log, base, levels, &mut kappa0, &mut *estimator)?;
+        warm_start(log, base, levels, &mut kappa0, &classes, &mut *estimator)?;
     }
-    let mut agent = Agent::new(kappa0, estimator, agent_config(spec));
+    let mut agent = Agent::new(kappa0, estimator, agent_config(spec))
+        .with_classes(classes)
+        .map_err(|e| task_err(0, e.to_string()))?;
     let mut agent_rng = seeds.rng(seeds.agent_stream);
     let mut task_rng = seeds.rng(seeds.task_stream);
     let mut human = SimulatedHuman {
@@ -725,6 +772,7 @@ fn run_trial(shared: &Shared<'_>, trial: u32) -> Result<TrialOutcome, RunError> 
     let mut model: Option<((usize, usize), DomainModel)> = None;
     let mut signals = 0u64;
     let mut episode_seconds = 0.0;
+    let mut own_chi = AgentCompetence::default();
     for episode in 0..spec.episodes {
         let task = draw_task(bundle, &spec.task, &mut task_rng);
         if model.as_ref().is_none_or(|(k, _)| *k != task.key) {
@@ -740,10 +788,6 @@ fn run_trial(shared: &Shared<'_>, trial: u32) -> Result<TrialOutcome, RunError> 
             human_transition: &bundle.feedback.human_transition,
             cas_config: &bundle.cas,
         };
-        let chi = shared
-            .competence
-            .get(&world, &bundle.truth, &agent.config().solver)
-            .map_err(|m| task_err(episode, format!("competence: {m}")))?;
         let te = Instant::now();
         let log = agent
             .run_episode(&world, &mut human, &mut agent_rng)
@@ -752,6 +796,20 @@ fn run_trial(shared: &Shared<'_>, trial: u32) -> Result<TrialOutcome, RunError> 
                 episode,
                 source,
             })?;
+        let chi = match spec.competence {
+            CompetenceSpec::HumanKappa => {
+                shared
+                    .competence
+                    .get(&world, &bundle.truth, &agent.config().solver)
+            }
+            CompetenceSpec::AgentKappa => own_chi.get(
+                &world,
+                &bundle.truth,
+                &log.plan.kappa,
+                &agent.config().solver,
+            ),
+        }
+        .map_err(|m| task_err(episode, format!("competence: {m}")))?;
         mark_visited(&log, n_levels, &mut visited);
         let reachable = reachable_under(&log.plan, &world);
         let obstacle_reachable = both(&reachable, &shared.obstacles);

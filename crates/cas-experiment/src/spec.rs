@@ -57,6 +57,10 @@ pub struct ExperimentSpec {
     /// When set, replaces the simulated human's ε from `human.ron` (in [0, 1]).
     #[serde(default)]
     pub human_epsilon: Option<f64>,
+    /// When set, replaces `human.ron`'s `withdraws`: whether the simulated human withdraws a
+    /// level outside κᴴ after stopping the agent there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub human_withdraws: Option<bool>,
     /// How each episode's task is chosen.
     pub task: TaskSpec,
     /// The base seed; trial K uses streams derived from it and K (see `docs/experiments.md`).
@@ -71,6 +75,10 @@ pub struct ExperimentSpec {
     pub exploration: ExplorationSpec,
     /// The solver used for every plan and for the competence χ.
     pub solver: SolverSpec,
+    /// Which κ the competence χ's values follow after the first step (default `AgentKappa`,
+    /// Definition 4.3's competence of the CAS as it is; `HumanKappa`: under κᴴ).
+    #[serde(default)]
+    pub competence: CompetenceSpec,
     /// The `--quick` budget (CI, smoke tests).
     pub quick: QuickSpec,
     /// Which of the paper's reported numbers `summary.md` prints beside the run's.
@@ -107,6 +115,8 @@ pub enum Setting {
     Kappa(String),
     /// The simulated human's ε (`human_epsilon`), in [0, 1].
     HumanEpsilon(f64),
+    /// Whether the simulated human withdraws levels outside κᴴ (`human_withdraws`).
+    HumanWithdraws(bool),
     /// Another exploration rule (`exploration`).
     Exploration(ExplorationSpec),
     /// The Boltzmann temperature of a `Gated` exploration, > 0.
@@ -115,6 +125,8 @@ pub enum Setting {
     Persistence(f64),
     /// The base seed (`seed`).
     Seed(u64),
+    /// Which κ the competence χ follows (`competence`).
+    Competence(CompetenceSpec),
 }
 
 impl Setting {
@@ -122,10 +134,12 @@ impl Setting {
         match self {
             Setting::Kappa(_) => "Kappa",
             Setting::HumanEpsilon(_) => "HumanEpsilon",
+            Setting::HumanWithdraws(_) => "HumanWithdraws",
             Setting::Exploration(_) => "Exploration",
             Setting::Temperature(_) => "Temperature",
             Setting::Persistence(_) => "Persistence",
             Setting::Seed(_) => "Seed",
+            Setting::Competence(_) => "Competence",
         }
     }
 }
@@ -153,7 +167,7 @@ pub enum TaskSpec {
 pub enum ExplorationSpec {
     /// The paper's gated exploration (Boltzmann over the adjacent levels' Q-values, then the
     /// human's permission). Both fields are required: `Gated(temperature: 1.0, scope:
-    /// NewLevels)`.
+    /// Stationary)`.
     Gated {
         /// The Boltzmann temperature, > 0 (1 is the paper's plain softmax of −q).
         temperature: f64,
@@ -186,6 +200,7 @@ impl ExplorationSpec {
             ExplorationSpec::Gated { temperature, scope } => Exploration::Gated {
                 temperature: *temperature,
                 scope: match scope {
+                    GatedScopeSpec::Stationary => GatedScope::Stationary,
                     GatedScopeSpec::NewLevels => GatedScope::NewLevels,
                     GatedScopeSpec::AllAdjacent => GatedScope::AllAdjacent,
                 },
@@ -212,12 +227,26 @@ impl ExplorationSpec {
 /// `cas_agent::GatedScope`, as a RON enum.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum GatedScopeSpec {
+    /// The paper's rule: every adjacent level, allowed ones tried without asking while a
+    /// signal there could still change the best level (λ-stationarity, Definition 4.4),
+    /// disallowed ones through the human's gate until answered.
+    Stationary,
     /// Only adjacent levels outside κ(s, a) that the human has not refused in the trial; the
     /// planner chooses among allowed levels. Exploration stops once every adjacent level of
     /// every planned (s, a) was granted or refused.
     NewLevels,
     /// Every adjacent level, allowed or not, at every step; refusals last one episode.
     AllAdjacent,
+}
+
+/// `cas_agent::metrics::CompetenceBasis`, as a RON enum.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CompetenceSpec {
+    /// The agent's κ at the episode start, with λ = λᴴ.
+    #[default]
+    AgentKappa,
+    /// κᴴ, with λ = λᴴ: the same χ for every trial and episode of a task.
+    HumanKappa,
 }
 
 /// The solver settings.
@@ -433,6 +462,9 @@ impl LoadedSpec {
                 SpecError::Invalid(vec![src.error_at("human_epsilon", 0, e.to_string())])
             })?;
         }
+        if let Some(withdraws) = spec.human_withdraws {
+            bundle.truth = bundle.truth.with_withdrawals(withdraws);
+        }
         spec.check_task(&bundle, &src)
             .map_err(|e| SpecError::Invalid(vec![e]))?;
         Ok(bundle)
@@ -641,8 +673,10 @@ impl ExperimentSpec {
             match (setting, &mut s.exploration) {
                 (Setting::Kappa(k), _) => s.kappa = k.clone(),
                 (Setting::HumanEpsilon(e), _) => s.human_epsilon = Some(*e),
+                (Setting::HumanWithdraws(w), _) => s.human_withdraws = Some(*w),
                 (Setting::Exploration(e), _) => s.exploration = e.clone(),
                 (Setting::Seed(seed), _) => s.seed = *seed,
+                (Setting::Competence(c), _) => s.competence = *c,
                 (Setting::Temperature(t), ExplorationSpec::Gated { temperature, .. }) => {
                     *temperature = *t;
                 }
@@ -857,7 +891,7 @@ mod tests {
     }
 
     #[test]
-    fn the_gated_scope_is_required_and_both_scopes_parse() {
+    fn the_gated_scope_is_required_and_every_scope_parses() {
         let text = builtin("campus-single").unwrap();
         let parse = |t: String| {
             LoadedSpec::parse(
@@ -865,10 +899,18 @@ mod tests {
                 SpecOrigin::File("x.ron".into()),
             )
         };
-        let new = "Gated(temperature: 1.0, scope: NewLevels)";
+        let new = "Gated(temperature: 1.0, scope: Stationary)";
         assert!(text.contains(new));
         assert_eq!(
             parse(text.to_string()).unwrap().spec.exploration,
+            ExplorationSpec::Gated {
+                temperature: 1.0,
+                scope: GatedScopeSpec::Stationary
+            }
+        );
+        let newlevels = parse(text.replace(new, "Gated(temperature: 1.0, scope: NewLevels)"));
+        assert_eq!(
+            newlevels.unwrap().spec.exploration,
             ExplorationSpec::Gated {
                 temperature: 1.0,
                 scope: GatedScopeSpec::NewLevels

@@ -50,6 +50,15 @@ pub trait FeedbackEstimator {
     /// not counted).
     fn n_observations(&self) -> usize;
 
+    /// The weight of the evidence behind λ̂(· | s, a, level), prior included: the n of a
+    /// Beta(n·p̂, n·(1 − p̂)) belief with mean p̂ = λ̂(proceed), so that one more signal moves
+    /// λ̂(proceed) to (n·p̂ + 1)/(n + 1) or to n·p̂/(n + 1). Gated exploration uses it for the
+    /// expected value of one more signal (the λ-stationarity of Definition 4.4).
+    ///
+    /// # Panics
+    /// If `level` is not a level.
+    fn evidence(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64;
+
     /// Fits, then returns λ̂ for every row of `dm` and every level.
     fn profile(&mut self, dm: &DomainModel) -> FeedbackProfile {
         self.fit();
@@ -266,6 +275,12 @@ impl FeedbackEstimator for CountsEstimator {
     fn n_observations(&self) -> usize {
         self.n_observations
     }
+
+    /// The observations at the key plus 2·prior (exactly the Beta posterior's n).
+    fn evidence(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64 {
+        let [yes, no] = self.counts(dm, s, a, level);
+        yes + no + 2.0 * self.prior
+    }
 }
 
 /// L2-regularised logistic regression of "the action proceeded" on one-hot categorical
@@ -398,6 +413,17 @@ impl FeedbackEstimator for LogisticEstimator {
 
     fn n_observations(&self) -> usize {
         self.n_observations
+    }
+
+    /// The observations with exactly these features and level, plus 2 (the weight of a
+    /// uniform prior): a lower bound, since the fit also pools data from similar states.
+    fn evidence(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64 {
+        let [yes, no] = self
+            .data
+            .get(&(a, self.codes(dm, s, level)))
+            .copied()
+            .unwrap_or([0.0; 2]);
+        yes + no + 2.0
     }
 }
 

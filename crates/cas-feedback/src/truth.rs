@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 
 use cas_autonomy::rules::{FirstMatch, anchor, level_set, locate_after, pattern_errors};
-use cas_autonomy::{AutonomyProfile, Level, LevelSet, Levels, Mode, RowIndex};
+use cas_autonomy::{AutonomyProfile, Level, LevelList, LevelSet, Levels, Mode, RowIndex};
 use cas_domain::{
     ActionFilter, ActionId, DomainModel, FileError, Pattern, SourceFile, StateId, in_file_order,
 };
@@ -22,6 +22,11 @@ pub trait Human {
     /// Whether the human allows the agent to operate at `level` for (s, a) (the gate of gated
     /// exploration).
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool;
+    /// Asked right after the human stopped the agent (`signal` is ⊖ or ⊘) doing `a` in `s` at
+    /// `level`: whether the human also withdraws `level` from κ(s, a), so that the agent may
+    /// no longer plan `a` there at that level. The human is the authority over κ in both
+    /// directions (AAMAS 2020 §2: "the human is always the authority").
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool;
 }
 
 /// What the human thinks of one (s, a): whether they approve of the agent doing it itself, and
@@ -49,6 +54,7 @@ pub struct HumanTruth {
     index: RowIndex,
     modes: Vec<Mode>,
     epsilon: f64,
+    withdraws: bool,
     judgements: Vec<Judgement>,
     rule: Vec<Option<usize>>,
 }
@@ -57,6 +63,9 @@ pub struct HumanTruth {
 #[serde(deny_unknown_fields)]
 struct HumanFile {
     epsilon: f64,
+    /// Whether the human withdraws a level outside κᴴ after stopping the agent there.
+    #[serde(default = "yes")]
+    withdraws: bool,
     rules: Vec<HumanRule>,
     default: HumanDefault,
 }
@@ -67,18 +76,23 @@ struct HumanRule {
     when: BTreeMap<String, Vec<String>>,
     actions: ActionFilter,
     approve: bool,
-    allow: Vec<String>,
+    allow: LevelList,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct HumanDefault {
     approve: bool,
-    allow: Vec<String>,
+    allow: LevelList,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl HumanTruth {
-    /// The truth `f(s, a)` for every row of `dm`, with noise `epsilon`.
+    /// The truth `f(s, a)` for every row of `dm`, with noise `epsilon`; the human withdraws
+    /// levels outside κᴴ ([`HumanTruth::with_withdrawals`] to change that).
     ///
     /// # Errors
     /// ε outside [0, 1], or a judgement whose `allow` is empty or names levels outside
@@ -116,6 +130,7 @@ impl HumanTruth {
             index,
             modes: levels.iter().map(|l| levels.mode(l)).collect(),
             epsilon,
+            withdraws: true,
             judgements,
         })
     }
@@ -197,6 +212,7 @@ impl HumanTruth {
         })
         .map_err(|e| vec![src.error(e.to_string())])?;
         truth.rule = which;
+        truth.withdraws = file.withdraws;
         Ok(truth)
     }
 
@@ -223,6 +239,21 @@ impl HumanTruth {
             epsilon,
             ..self.clone()
         })
+    }
+
+    /// Whether the human withdraws a level outside κᴴ after stopping the agent there
+    /// ([`Human::withdraw`]).
+    pub fn withdraws(&self) -> bool {
+        self.withdraws
+    }
+
+    /// The same human, withdrawing levels or not (a parameter sweep; the paper's human is the
+    /// authority and withdraws).
+    pub fn with_withdrawals(&self, withdraws: bool) -> HumanTruth {
+        HumanTruth {
+            withdraws,
+            ..self.clone()
+        }
     }
 
     /// The human's judgement of (s, a).
@@ -337,6 +368,18 @@ impl Human for HumanTruth {
     /// If `a` is not applicable in `s`.
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
         self.kappa_h(s, a).contains(level)
+    }
+
+    /// Whether the human withdraws `level` after stopping the agent there: when the human
+    /// model `withdraws` (human.ron), `signal` stops the agent (⊖ or ⊘) and `level` ∉ κᴴ(s, a),
+    /// a level the human "will [not] allow the system to operate in" (Definition 4.2). The
+    /// noise ε enters through the signal: a stop that ε turned into ∅ withdraws nothing, and an
+    /// ε-override where the level is in κᴴ withdraws nothing either.
+    ///
+    /// # Panics
+    /// If `a` is not applicable in `s`.
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        self.withdraws && !signal.proceeds() && !self.kappa_h(s, a).contains(level)
     }
 }
 

@@ -183,6 +183,38 @@ impl Human for OperatorHuman<'_> {
         }
         granted
     }
+
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        let levels = self.scene.levels;
+        let action = self.scene.dm.action_name(a).to_string();
+        let state = self.scene.dm.state_name(s).to_string();
+        let answer = self.ask(
+            format!(
+                "you stopped `{action}` ({}) at level {}: may the agent still plan it here at \
+                 that level?",
+                signal.symbol(),
+                levels.name(level)
+            ),
+            &[('k', "keep the level"), ('w', "withdraw it")],
+        );
+        let withdrawn = answer == Some('w');
+        if answer.is_some() {
+            self.screen.note(format!(
+                "step {}: {} level {} for `{action}` in {state}",
+                self.step_label(),
+                if withdrawn { "withdrew" } else { "kept" },
+                levels.name(level)
+            ));
+            if withdrawn && let Some(kappa) = &mut self.screen.kappa {
+                // Only for display: the agent keeps its own κ.
+                let left = kappa.allowed(s, a).without(level);
+                if !left.is_empty() {
+                    let _ = kappa.set(s, a, left);
+                }
+            }
+        }
+        withdrawn
+    }
 }
 
 impl Observer for OperatorHuman<'_> {

@@ -56,8 +56,8 @@ pub struct Session {
 }
 
 impl Session {
-    /// A session from `source`: a domain directory (gated exploration with temperature 1 and
-    /// new levels only, interval iteration to 1e-6, the domain's default task), or an
+    /// A session from `source`: a domain directory (λ-stationary gated exploration with
+    /// temperature 1, interval iteration to 1e-6, the domain's default task), or an
     /// experiment spec, bundled by name or a file (its domain, task, exploration, solver,
     /// seed and step cap; a random task is replaced by the domain's default task, since a
     /// person operates one task at a time).
@@ -71,7 +71,7 @@ impl Session {
             let config = AgentConfig {
                 exploration: Exploration::Gated {
                     temperature: 1.0,
-                    scope: GatedScope::NewLevels,
+                    scope: GatedScope::Stationary,
                 },
                 max_steps: 2000,
                 solver: SolverConfig::default(),
@@ -118,16 +118,20 @@ impl Session {
         let base = self.bundle.base_model();
         let levels = self.bundle.levels();
         let mut kappa = self.bundle.kappa0(base);
+        let classes = self.bundle.kappa.classes(base);
         let mut estimator = estimator_for(&self.bundle.feedback, base, levels)
             .map_err(|e| OperatorError::Task(format!("cannot build the λ̂ estimator: {e}")))?;
         let warm = match log {
             Some(log) => Some(
-                warm_start(log, base, levels, &mut kappa, estimator.as_mut())
+                warm_start(log, base, levels, &mut kappa, &classes, estimator.as_mut())
                     .map_err(OperatorError::Log)?,
             ),
             None => None,
         };
-        Ok((Agent::new(kappa, estimator, self.config.clone()), warm))
+        let agent = Agent::new(kappa, estimator, self.config.clone())
+            .with_classes(classes)
+            .map_err(|e| OperatorError::Task(e.to_string()))?;
+        Ok((agent, warm))
     }
 
     /// Runs the session's episodes with `human` (usually a [`cas_agent::LoggingHuman`];
@@ -311,6 +315,10 @@ impl Human for Tracker<'_> {
 
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
         self.inner.permit(s, a, level)
+    }
+
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        self.inner.withdraw(s, a, level, signal)
     }
 }
 

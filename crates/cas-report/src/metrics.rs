@@ -108,6 +108,9 @@ pub struct Metrics {
     pub level_optimality: Vec<SubsetStat>,
     /// `cumulative_signals.csv` (approve + disapprove + override).
     pub cumulative_signals: Vec<EpisodeStat>,
+    /// `cumulative_signals_all.csv`: all four signals, ∅ (no feedback) included, as the paper
+    /// counts them.
+    pub cumulative_signals_all: Vec<EpisodeStat>,
     /// `cumulative_signals_by_type.csv`: per episode, one row per signal in [`Signal::ALL`]
     /// order.
     pub cumulative_signals_by_type: Vec<SignalStat>,
@@ -116,11 +119,12 @@ pub struct Metrics {
 }
 
 /// The metrics file names, in the order [`Metrics::write`] writes them.
-pub const METRICS_FILES: [&str; 6] = [
+pub const METRICS_FILES: [&str; 7] = [
     "expected_cost.csv",
     "realised_cost.csv",
     "level_optimality.csv",
     "cumulative_signals.csv",
+    "cumulative_signals_all.csv",
     "cumulative_signals_by_type.csv",
     "actions_per_level.csv",
 ];
@@ -172,12 +176,14 @@ impl Metrics {
             realised_cost: Vec::new(),
             level_optimality: Vec::new(),
             cumulative_signals: Vec::new(),
+            cumulative_signals_all: Vec::new(),
             cumulative_signals_by_type: Vec::new(),
             actions_per_level: Vec::new(),
         };
         // Cumulative sums per trial, carried across episodes.
         let mut cum_feedback = vec![0u64; trials.len()];
-        let mut cum_by_type = vec![[0u64; 6]; trials.len()];
+        let mut cum_all = vec![0u64; trials.len()];
+        let mut cum_by_type = vec![[0u64; Signal::ALL.len()]; trials.len()];
         for e in 0..n_episodes {
             let episode = e as u32;
             let present: Vec<usize> = (0..trials.len())
@@ -217,6 +223,7 @@ impl Metrics {
             for &t in &present {
                 let row = &trials[t].episodes[e];
                 cum_feedback[t] += row.feedback_signals();
+                cum_all[t] += row.all_signals();
                 for signal in Signal::ALL {
                     cum_by_type[t][signal.index()] += row
                         .signal_count(signal)
@@ -227,6 +234,11 @@ impl Metrics {
                 episode,
                 &values(&|t| cum_feedback[t] as f64),
                 "mean cumulative signals",
+            )?);
+            m.cumulative_signals_all.push(stat(
+                episode,
+                &values(&|t| cum_all[t] as f64),
+                "mean cumulative signals (all four)",
             )?);
             for signal in Signal::ALL {
                 let s = stat(
@@ -264,22 +276,23 @@ impl Metrics {
         Ok(m)
     }
 
-    /// The six files' bytes, in [`METRICS_FILES`] order.
-    pub fn to_csv(&self) -> Result<[Vec<u8>; 6], ReportError> {
-        let [e, r, l, c, ct, a] = METRICS_FILES;
+    /// The files' bytes, in [`METRICS_FILES`] order.
+    pub fn to_csv(&self) -> Result<[Vec<u8>; 7], ReportError> {
+        let [e, r, l, c, ca, ct, a] = METRICS_FILES;
         let err = |name: &'static str| move |m: String| ReportError::row(Path::new(name), None, m);
         Ok([
             fsio::csv_bytes(EpisodeStat::HEADER, &self.expected_cost).map_err(err(e))?,
             fsio::csv_bytes(EpisodeStat::HEADER, &self.realised_cost).map_err(err(r))?,
             fsio::csv_bytes(SubsetStat::HEADER, &self.level_optimality).map_err(err(l))?,
             fsio::csv_bytes(EpisodeStat::HEADER, &self.cumulative_signals).map_err(err(c))?,
+            fsio::csv_bytes(EpisodeStat::HEADER, &self.cumulative_signals_all).map_err(err(ca))?,
             fsio::csv_bytes(SignalStat::HEADER, &self.cumulative_signals_by_type)
                 .map_err(err(ct))?,
             fsio::csv_bytes(LevelStat::HEADER, &self.actions_per_level).map_err(err(a))?,
         ])
     }
 
-    /// Writes the six files into `metrics_dir` (created if needed), each atomically.
+    /// Writes the files into `metrics_dir` (created if needed), each atomically.
     pub fn write(&self, metrics_dir: &Path) -> Result<(), ReportError> {
         fsio::create_dir(metrics_dir)?;
         for (name, bytes) in METRICS_FILES.iter().zip(self.to_csv()?) {
@@ -288,7 +301,7 @@ impl Metrics {
         Ok(())
     }
 
-    /// Reads the six files back from `metrics_dir`, strictly (exact headers, no ragged rows).
+    /// Reads the files back from `metrics_dir`, strictly (exact headers, no ragged rows).
     pub fn read(metrics_dir: &Path) -> Result<Metrics, ReportError> {
         fn rows<T: serde::de::DeserializeOwned>(
             dir: &Path,
@@ -300,12 +313,13 @@ impl Metrics {
                 .map(|(_, r)| r)
                 .collect())
         }
-        let [e, r, l, c, ct, a] = METRICS_FILES;
+        let [e, r, l, c, ca, ct, a] = METRICS_FILES;
         Ok(Metrics {
             expected_cost: rows(metrics_dir, e, EpisodeStat::HEADER)?,
             realised_cost: rows(metrics_dir, r, EpisodeStat::HEADER)?,
             level_optimality: rows(metrics_dir, l, SubsetStat::HEADER)?,
             cumulative_signals: rows(metrics_dir, c, EpisodeStat::HEADER)?,
+            cumulative_signals_all: rows(metrics_dir, ca, EpisodeStat::HEADER)?,
             cumulative_signals_by_type: rows(metrics_dir, ct, SignalStat::HEADER)?,
             actions_per_level: rows(metrics_dir, a, LevelStat::HEADER)?,
         })

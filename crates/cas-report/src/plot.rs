@@ -549,7 +549,7 @@ impl Figure for PolicyMap<'_> {
 /// Rejects metrics files edited to hold `NaN` or `inf`, which no axis can show.
 fn check_finite(run_dir: &Path, m: &Metrics) -> Result<(), ReportError> {
     let dir = run_dir.join(METRICS_DIR);
-    let [e, _, l, c, _, _] = crate::metrics::METRICS_FILES;
+    let [e, _, l, c, _, _, _] = crate::metrics::METRICS_FILES;
     let stats = |rows: &[EpisodeStat]| {
         rows.iter()
             .position(|r| !(r.mean.is_finite() && r.stderr.is_finite()))

@@ -149,7 +149,7 @@ pub(crate) struct TrialData {
     pub actions: Vec<Vec<u64>>,
     /// Per episode, per [`Signal`] (in [`Signal::ALL`] order): the count of events in
     /// `feedback.csv`.
-    pub events: Vec<[u64; 6]>,
+    pub events: Vec<[u64; Signal::ALL.len()]>,
     /// The policy rows, when asked for.
     pub policy: Option<Vec<PolicyRow>>,
 }
@@ -395,10 +395,10 @@ fn load_feedback(
     dir: &Path,
     episodes: &[EpisodeRow],
     levels: &[String],
-) -> Result<Vec<[u64; 6]>, ReportError> {
+) -> Result<Vec<[u64; Signal::ALL.len()]>, ReportError> {
     let path = dir.join(FeedbackRow::FILE);
     let rows = read_csv::<FeedbackRow>(&path, FeedbackRow::HEADER)?;
-    let mut counts = vec![[0u64; 6]; episodes.len()];
+    let mut counts = vec![[0u64; Signal::ALL.len()]; episodes.len()];
     for (line, row) in rows {
         check_trial(&path, line, row.trial, index)?;
         check_episode(&path, line, row.episode, episodes.len())?;

@@ -80,21 +80,27 @@ impl EpisodeRow {
         "signals_none",
     ];
 
-    /// Approve + disapprove + override: the feedback signals the paper's "cumulative signals"
-    /// counts (∅ is not counted).
+    /// Approve + disapprove + override: the signals that carry information beyond "let it run"
+    /// (∅ is not counted). The authors' later code counts these.
     pub fn feedback_signals(&self) -> u64 {
         self.signals_approve + self.signals_disapprove + self.signals_override
     }
 
-    /// The count of `signal` in this episode; `None` for the signals that `episodes.csv` does not
-    /// count (`grant`, `refuse`: see [`FeedbackRow`]).
+    /// All four signals, ∅ included: the paper's count ("all assistive actions produce
+    /// feedback", and Fig. 1 lists "no feedback" among the signals).
+    pub fn all_signals(&self) -> u64 {
+        self.feedback_signals() + self.signals_none
+    }
+
+    /// The count of `signal` in this episode; `None` for the events that `episodes.csv` does not
+    /// count (`grant`, `refuse`, `withdraw`: see [`FeedbackRow`]).
     pub fn signal_count(&self, signal: Signal) -> Option<u64> {
         match signal {
             Signal::Approve => Some(self.signals_approve),
             Signal::Disapprove => Some(self.signals_disapprove),
             Signal::Override => Some(self.signals_override),
             Signal::None => Some(self.signals_none),
-            Signal::Grant | Signal::Refuse => None,
+            Signal::Grant | Signal::Refuse | Signal::Withdraw => None,
         }
     }
 }
@@ -213,17 +219,20 @@ pub enum Signal {
     Grant,
     /// The human refused a gated-exploration request for a higher level.
     Refuse,
+    /// The human, having stopped the action (⊖ or ⊘), withdrew its level from κ(s, a).
+    Withdraw,
 }
 
 impl Signal {
     /// Every signal, in the order of the metrics files.
-    pub const ALL: [Signal; 6] = [
+    pub const ALL: [Signal; 7] = [
         Signal::Approve,
         Signal::Disapprove,
         Signal::Override,
         Signal::None,
         Signal::Grant,
         Signal::Refuse,
+        Signal::Withdraw,
     ];
 
     /// The CSV name (`approve`, …).
@@ -235,6 +244,7 @@ impl Signal {
             Signal::None => "none",
             Signal::Grant => "grant",
             Signal::Refuse => "refuse",
+            Signal::Withdraw => "withdraw",
         }
     }
 

@@ -357,16 +357,20 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
 
     // Signals.
     let _ = writeln!(s, "\n## Feedback signals\n");
-    if let Some(total) = m.cumulative_signals.last() {
+    if let (Some(total), Some(all)) = (m.cumulative_signals.last(), m.cumulative_signals_all.last())
+    {
         let bracket = paper
             .total_signals
-            .map_or(String::new(), |c| format!(" [{c}]"));
+            .map_or(String::new(), |c| format!(" [paper: {c}]"));
         let _ = writeln!(
             s,
-            "Signals received by the end of episode {last} (approve + disapprove + override; ∅ \
-             not counted), mean ± standard error over {} trial{}: **{}**{bracket}.",
+            "Signals received by the end of episode {last}, mean ± standard error over {} \
+             trial{}: **{}** counting all four (∅ \"no feedback\" included: the paper's Fig. 1 \
+             lists it among the signals and \"all assistive actions produce feedback\"){bracket}; \
+             **{}** counting ⊕ ⊖ ⊘ only.",
             total.n,
             if total.n == 1 { "" } else { "s" },
+            pm(all.mean, all.stderr),
             pm(total.mean, total.stderr)
         );
     }

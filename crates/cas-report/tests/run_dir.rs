@@ -289,7 +289,14 @@ fn aggregate_gives_the_hand_computed_means_and_standard_errors() {
         types.starts_with("episode,signal,mean,stderr,n\n0,approve,2.0,"),
         "{types}"
     );
-    assert_eq!(types.lines().count(), 1 + 5 * 6);
+    assert_eq!(types.lines().count(), 1 + 5 * Signal::ALL.len());
+    // All four signals: the ⊕⊖⊘ count plus ∅, per trial, then averaged.
+    let last =
+        |rows: &[cas_report::EpisodeStat]| rows.iter().find(|r| r.episode == 4).unwrap().mean;
+    assert!(close(
+        last(&agg.metrics.cumulative_signals_all),
+        last(&agg.metrics.cumulative_signals) + by_type(Signal::None).mean
+    ));
 
     // Percent of actions, episode 0: trials 25/50/0/25, 0/50/0/50, 25/25/25/25 → every
     // stderr 25/3; means 50/3, 125/3, 25/3, 100/3.
@@ -631,8 +638,8 @@ fn re_aggregation_is_byte_identical() {
     let summary = summarize(&run, &paper).unwrap();
     assert_eq!(
         first.len(),
-        6,
-        "six metrics files and no temporary file left"
+        cas_report::METRICS_FILES.len(),
+        "every metrics file and no temporary file left"
     );
     aggregate(&run).unwrap();
     assert_eq!(metrics_bytes(&run), first);
@@ -755,7 +762,7 @@ fn summary_compares_with_the_other_papers_values() {
     let (_tmp, run) = synthetic_run(true);
     let text = summarize(&run, &PaperReference::campus_random()).unwrap();
     assert!(text.contains("≈95% at episode 150 (not reached in this run); ≈100% at episode 450 (not reached in this run)"), "{text}");
-    assert!(text.contains("[≈375]"), "{text}");
+    assert!(text.contains("[paper: ≈375]"), "{text}");
     // No Table 1 brackets outside campus-single.
     assert!(!text.contains("[12.5]"), "{text}");
     let text = summarize(&run, &PaperReference::av_passing()).unwrap();
@@ -763,7 +770,7 @@ fn summary_compares_with_the_other_papers_values() {
         text.contains("| all | 62.5 ± 7.2 | 3 | ≈90% (plateau) |"),
         "{text}"
     );
-    assert!(text.contains("[<60]"), "{text}");
+    assert!(text.contains("[paper: <60]"), "{text}");
 }
 
 /// A minimal one-trial run of `n` episodes: every episode takes one action per level, except
@@ -852,7 +859,8 @@ fn summary_shows_the_papers_checkpoints_that_exist() {
         // 159/200 = 79.5%; at episode 150, 75%.
         "| all | 79.5 ± 0.0 | 1 | ≈90% at episode 150 (this run there: 75.0 ± 0.0) |",
         "| reachable | 100.0 ± 0.0 | 1 | ≈100% at episode 150 (this run there: 100.0 ± 0.0) |",
-        "over 1 trial: **160.0 ± 0.0** [≈275].",
+        "over 1 trial: **160.0 ± 0.0** counting all four",
+        "[paper: ≈275]; **160.0 ± 0.0** counting ⊕ ⊖ ⊘ only.",
     ] {
         assert!(text.contains(row), "missing `{row}` in\n{text}");
     }

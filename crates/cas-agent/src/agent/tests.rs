@@ -403,6 +403,9 @@ impl Human for Agreeable {
         self.permit_calls.push((s, a, level));
         self.permits
     }
+    fn withdraw(&mut self, _: StateId, _: ActionId, _: Level, _: Signal) -> bool {
+        panic!("an agreeable human never stops the agent")
+    }
 }
 
 fn run_gated(

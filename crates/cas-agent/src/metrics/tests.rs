@@ -205,6 +205,7 @@ fn visited_states_are_marked_from_the_steps() {
         planned_level: l3,
         signal: None,
         permission: None,
+        withdrawn: false,
         cost: 1.0,
         next_state: f.state(to),
     };

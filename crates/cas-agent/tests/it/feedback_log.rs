@@ -47,12 +47,18 @@ fn a_logged_simulated_run_replays_to_the_same_trajectory_and_kappa() {
     let first = dir.path().join("first.jsonl");
     let (logs, kappa) = logged_run(&setup, setup.truth.clone(), HumanKind::Simulated, &first, 3);
 
-    // One record per signal and per permission, each at the step it was given.
+    // One record per signal, per permission and per withdrawal question (asked after every
+    // stop), each at the step it was given.
     let log = FeedbackLog::read(&first).unwrap();
     let signals: usize = logs.iter().map(|l| l.signals().count()).sum();
     let permissions: usize = logs.iter().map(|l| l.permission_requests.len()).sum();
+    let stops: usize = logs
+        .iter()
+        .flat_map(|l| l.signals())
+        .filter(|s| !s.proceeds())
+        .count();
     assert!(signals > 0 && permissions > 0, "{signals} {permissions}");
-    assert_eq!(log.records.len(), signals + permissions);
+    assert_eq!(log.records.len(), signals + permissions + stops);
     for r in &log.records {
         let rec: &FeedbackRecord = &r.record;
         let step = &logs[rec.episode as usize].steps[rec.step.unwrap()];
@@ -68,6 +74,11 @@ fn a_logged_simulated_run_replays_to_the_same_trajectory_and_kappa() {
                 let (level, granted) = step.permission.unwrap();
                 assert_eq!(rec.level, setup.levels.levels.name(level));
                 assert_eq!(rec.granted, Some(granted));
+            }
+            AnswerKind::Withdrawal => {
+                assert_eq!(rec.level, setup.levels.levels.name(step.level));
+                assert!(step.signal.is_some_and(|s| !s.proceeds()));
+                assert_eq!(rec.withdrawn, Some(step.withdrawn));
             }
         }
         // The visible features are recorded; the hidden visibility only at crosswalks.
@@ -100,9 +111,9 @@ fn a_logged_simulated_run_replays_to_the_same_trajectory_and_kappa() {
     let (replay, writer) = human.into_parts();
     assert_eq!(
         (replay.replayed(), replay.fallbacks(), replay.unused()),
-        (signals + permissions, 0, 0)
+        (signals + permissions + stops, 0, 0)
     );
-    assert_eq!(writer.written(), signals + permissions);
+    assert_eq!(writer.written(), signals + permissions + stops);
     let again = FeedbackLog::read(&second).unwrap();
     for (a, b) in log.records.iter().zip(&again.records) {
         assert_eq!(b.record.human, HumanKind::Replay);
@@ -135,20 +146,33 @@ fn a_warm_start_feeds_every_signal_and_grant() {
     let mut kappa0 = setup.kappa0();
     let mut estimator =
         cas_agent::estimator_for(&setup.feedback, &setup.dm, &setup.levels.levels).unwrap();
+    let classes = cas_autonomy::KappaClasses::singletons(setup.dm.n_rows());
     let warm = warm_start(
         &log,
         &setup.dm,
         &setup.levels.levels,
         &mut kappa0,
+        &classes,
         estimator.as_mut(),
     )
     .unwrap();
     let signals: usize = logs.iter().map(|l| l.signals().count()).sum();
-    let grants: usize = logs.iter().map(|l| l.kappa_changes.len()).sum();
+    let grants: usize = logs
+        .iter()
+        .flat_map(|l| &l.permission_requests)
+        .filter(|p| p.granted)
+        .count();
+    let withdrawals: usize = logs
+        .iter()
+        .flat_map(|l| &l.steps)
+        .filter(|s| s.withdrawn)
+        .count();
     assert_eq!(warm.signals, signals);
     assert_eq!(warm.grants, grants);
+    assert_eq!(warm.withdrawals, withdrawals);
     assert_eq!(estimator.n_observations(), signals);
-    // Under gated exploration κ changes only by grants, so the warm κ is the run's final κ.
+    // κ changes only by grants and withdrawals, each in the log, so the warm κ is the run's
+    // final κ.
     assert_eq!(kappa0, kappa);
 }
 
@@ -247,14 +271,48 @@ fn error_of(text: &str) -> String {
 fn the_reader_names_the_file_line_and_field_of_every_bad_record() {
     let good = line(|_| {});
     assert_eq!(error_of(&good), "no error");
+    let withdrawal = line(|v| {
+        v["kind"] = "withdrawal".into();
+        v["v"] = 2.into();
+        v.as_object_mut().unwrap().remove("signal");
+        v["withdrawn"] = true.into();
+    });
+    assert_eq!(error_of(&withdrawal), "no error");
     let cases: Vec<(String, &str)> = vec![
         (
             format!("{good}\n{{not json\n"),
             "log.jsonl:2: not a feedback record: key must be a string",
         ),
         (
-            format!("{good}\n\n{}", line(|v| v["v"] = 2.into())),
-            "log.jsonl:3: field `v`: log format version 2 is not supported",
+            format!("{good}\n\n{}", line(|v| v["v"] = 3.into())),
+            "log.jsonl:3: field `v`: log format version 3 is not supported (this build reads 1 to 2)",
+        ),
+        (
+            line(|v| {
+                v["kind"] = "withdrawal".into();
+                v.as_object_mut().unwrap().remove("signal");
+                v["withdrawn"] = true.into();
+                v["v"] = 1.into();
+            }),
+            "log.jsonl:1: a `withdrawal` record needs log format version 2 (field `v`)",
+        ),
+        (
+            line(|v| {
+                v["kind"] = "withdrawal".into();
+                v["v"] = 2.into();
+                v.as_object_mut().unwrap().remove("signal");
+            }),
+            "log.jsonl:1: a `withdrawal` record needs the field `withdrawn` and neither `signal` nor `granted`",
+        ),
+        (
+            line(|v| {
+                v["kind"] = "withdrawal".into();
+                v.as_object_mut().unwrap().remove("signal");
+                v["withdrawn"] = true.into();
+                v["v"] = 2.into();
+                v["level"] = "none".into();
+            }),
+            "log.jsonl:1: field `withdrawn`: level `none` is manual: the human never stops it, so it is never withdrawn",
         ),
         (
             line(|v| v["colour"] = "red".into()),
@@ -272,13 +330,13 @@ fn the_reader_names_the_file_line_and_field_of_every_bad_record() {
         ),
         (
             line(|v| v["kind"] = "permission".into()),
-            "log.jsonl:1: a `permission` record needs the field `granted` and no field `signal`",
+            "log.jsonl:1: a `permission` record needs the field `granted` and neither `signal` nor `withdrawn`",
         ),
         (
             line(|v| {
                 v.as_object_mut().unwrap().remove("signal");
             }),
-            "log.jsonl:1: a `signal` record needs the field `signal` and no field `granted`",
+            "log.jsonl:1: a `signal` record needs the field `signal` and neither `granted` nor `withdrawn`",
         ),
         (
             line(|v| v["state"] = "zz".into()),

@@ -250,3 +250,93 @@ kappa.ron:5:76: rule 2: allow: unknown level `maybe` (known: none, verified, sup
 kappa.ron:5:85: rule 2: allow: unknown level `maybe` (known: none, verified, supervised, unsupervised)"
     );
 }
+
+#[test]
+fn up_to_names_a_downward_closed_set() {
+    let dm = campus();
+    let levels = Levels::paper();
+    let text = KAPPA
+        .replace("[\"unsupervised\"]", "UpTo(\"unsupervised\")")
+        .replace("[\"none\", \"verified\"]", "UpTo(\"verified\")");
+    let rules = KappaRules::load(&SourceFile::new("kappa.ron", text), &dm, &levels).unwrap();
+    let kappa = rules.profile(&dm, &levels);
+    let id = |s: &str, a: &str| (dm.state_id(s).unwrap(), dm.action_id(a).unwrap());
+    let (cross, c) = id("crosswalk", "cross");
+    let (door, wait) = id("door", "wait");
+    assert_eq!(
+        levels.display_set(kappa.allowed(cross, c)),
+        "{none, verified}"
+    );
+    assert_eq!(
+        levels.display_set(kappa.allowed(door, wait)),
+        "{none, verified, supervised, unsupervised}"
+    );
+    // UpTo the first level is that level alone.
+    let text = KAPPA.replace("[\"unsupervised\"]", "UpTo(\"none\")");
+    let rules = KappaRules::load(&SourceFile::new("kappa.ron", text), &dm, &levels).unwrap();
+    assert_eq!(
+        levels.display_set(rules.profile(&dm, &levels).allowed(door, wait)),
+        "{none}"
+    );
+}
+
+#[test]
+fn level_list_errors_name_file_and_line() {
+    assert_eq!(
+        kappa_err(&KAPPA.replace("[\"unsupervised\"]", "UpTo(\"autopilot\")")),
+        "kappa.ron:2:19: default: unknown level `autopilot` \
+         (known: none, verified, supervised, unsupervised)"
+    );
+    let err = kappa_err(&KAPPA.replace("[\"unsupervised\"]", "Upto(\"unsupervised\")"));
+    assert!(
+        err.starts_with("kappa.ron:2:")
+            && err.contains("a list of level names, or UpTo(\"level\")"),
+        "{err}"
+    );
+    let err = kappa_err(&KAPPA.replace("[\"unsupervised\"]", "\"unsupervised\""));
+    assert!(
+        err.contains("a list of level names, or UpTo(\"level\")"),
+        "{err}"
+    );
+}
+
+#[test]
+fn generalize_groups_rows_by_the_other_visible_features() {
+    let dm = campus();
+    let levels = Levels::paper();
+    let load = |generalize: &str| {
+        let text = KAPPA.replace("    rules:", &format!("    {generalize}\n    rules:"));
+        KappaRules::load(&SourceFile::new("kappa.ron", text), &dm, &levels).unwrap()
+    };
+    let id = |s: &str, a: &str| dm.row_of(dm.state_id(s).unwrap(), dm.action_id(a).unwrap());
+    let (hall, room) = (id("hall", "go").unwrap(), id("room", "go").unwrap());
+    // Without the field, every row is alone.
+    let alone = KappaRules::load(&SourceFile::new("kappa.ron", KAPPA), &dm, &levels).unwrap();
+    assert_eq!(alone.generalized(&dm), None);
+    assert_eq!(alone.classes(&dm).rows_like(hall), &[hall]);
+    // hall and room differ only in `region`: generalising over it puts their `go` together.
+    let over_region = load("generalize: [\"region\"],");
+    assert_eq!(over_region.generalized(&dm), Some(vec!["region"]));
+    assert_eq!(over_region.classes(&dm).rows_like(hall), &[hall, room]);
+    assert_eq!(
+        load("generalize: [],").classes(&dm).rows_like(hall),
+        &[hall]
+    );
+}
+
+#[test]
+fn generalize_errors_name_file_and_line() {
+    let with = |list: &str| {
+        kappa_err(&KAPPA.replace(
+            "    rules:",
+            &format!("    generalize: {list},\n    rules:"),
+        ))
+    };
+    assert_eq!(
+        with("[\"place\", \"region\", \"region\", \"visibility\"]"),
+        "kappa.ron:3:18: generalize: unknown feature `place` (known: obstacle, region, visibility)
+kappa.ron:3:37: generalize: feature `region` is listed twice
+kappa.ron:3:47: generalize: feature `visibility` is hidden from the agent, which never tells \
+states apart by it; leave it out"
+    );
+}

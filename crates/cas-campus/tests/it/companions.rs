@@ -41,8 +41,10 @@ enum Adjacency {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct KappaFile {
-    default: Vec<String>,
+    default: Levels,
     rules: Vec<KappaRule>,
+    #[serde(default)]
+    generalize: Vec<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -50,7 +52,34 @@ struct KappaFile {
 struct KappaRule {
     when: BTreeMap<String, Vec<String>>,
     actions: ActionFilter,
-    allow: Vec<String>,
+    allow: Levels,
+}
+
+/// A level list as docs/domain-files.md writes it: names, or `UpTo("name")`.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum Levels {
+    Names(Vec<String>),
+    Range(Range),
+}
+
+#[derive(Debug, Deserialize)]
+enum Range {
+    UpTo(String),
+}
+
+impl Levels {
+    /// The names, with `UpTo` expanded over the bundled level order.
+    fn names(&self) -> Vec<String> {
+        match self {
+            Levels::Names(names) => names.clone(),
+            Levels::Range(Range::UpTo(top)) => {
+                let all = level_names();
+                let k = all.iter().position(|l| l == top).expect("a bundled level");
+                all[..=k].to_vec()
+            }
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -186,18 +215,23 @@ fn levels_are_the_papers_four_with_zero_switch_cost() {
 }
 
 /// Every (s, a) of the bundled model whose κ₀ under `file` is {none, verified}; every other
-/// one must be {unsupervised}.
+/// one must be every level up to unsupervised ("allowed to operate at level 3").
 fn restricted_pairs(file: &str, text: &str) -> Vec<(StateId, String)> {
     let m = Campus::bundled().unwrap().model().clone();
     let kappa: KappaFile = parse(file, text);
     let levels = level_names();
-    assert!(kappa.default.iter().all(|l| levels.contains(l)));
+    // κ updates generalise over the heading only.
+    assert_eq!(kappa.generalize, ["heading"]);
+    let default = kappa.default.names();
+    assert!(default.iter().all(|l| levels.contains(l)));
+    let allows: Vec<Vec<String>> = kappa.rules.iter().map(|r| r.allow.names()).collect();
     let rules: Vec<(CompiledPattern, &Vec<String>)> = kappa
         .rules
         .iter()
-        .map(|r| {
-            assert!(!r.allow.is_empty() && r.allow.iter().all(|l| levels.contains(l)));
-            (compile(&m, &r.when, &r.actions, true), &r.allow)
+        .zip(&allows)
+        .map(|(r, allow)| {
+            assert!(!allow.is_empty() && allow.iter().all(|l| levels.contains(l)));
+            (compile(&m, &r.when, &r.actions, true), allow)
         })
         .collect();
     let mut restricted = Vec::new();
@@ -208,11 +242,11 @@ fn restricted_pairs(file: &str, text: &str) -> Vec<(StateId, String)> {
             let allow = rules
                 .iter()
                 .find(|(p, _)| p.matches(&m, s, aid))
-                .map_or(&kappa.default, |(_, allow)| allow);
+                .map_or(&default, |(_, allow)| allow);
             if allow == &["none", "verified"] {
                 restricted.push((s, a.to_string()));
             } else {
-                assert_eq!(allow, &["unsupervised"], "{} {a}", m.state_name(s));
+                assert_eq!(allow, &ALL, "{} {a}", m.state_name(s));
             }
         }
     }
@@ -329,10 +363,13 @@ fn human_approves_as_the_authors_simulated_human_and_allows_consistently() {
             )
         })
         .collect();
+    let kappa_default = kappa.default.names();
+    let kappa_allows: Vec<Vec<String>> = kappa.rules.iter().map(|r| r.allow.names()).collect();
     let kappa_rules: Vec<(CompiledPattern, &Vec<String>)> = kappa
         .rules
         .iter()
-        .map(|r| (compile(&m, &r.when, &r.actions, true), &r.allow))
+        .zip(&kappa_allows)
+        .map(|(r, allow)| (compile(&m, &r.when, &r.actions, true), allow))
         .collect();
     let mut counts: BTreeMap<(&str, bool), usize> = BTreeMap::new();
     for i in 0..m.n_states() {
@@ -361,7 +398,7 @@ fn human_approves_as_the_authors_simulated_human_and_allows_consistently() {
             let k0 = kappa_rules
                 .iter()
                 .find(|(p, _)| p.matches(&m, s, aid))
-                .map_or(&kappa.default, |(_, allow)| allow);
+                .map_or(&kappa_default, |(_, allow)| allow);
             assert!(k0.iter().all(|l| verdict.allow.contains(l)));
             if flagged(&m, s, a) {
                 *counts.entry((a.as_str(), verdict.approve)).or_default() += 1;

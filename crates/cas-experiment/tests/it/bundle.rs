@@ -158,7 +158,10 @@ fn a_broken_domain_file_does_not_hide_the_other_files_problems() {
 fn problems_in_several_files_are_reported_together() {
     let tmp = copy_domain("campus", |f, t| {
         Some(match f {
-            "kappa.ron" => t.replace("default: [\"unsupervised\"]", "default: [\"autonomous\"]"),
+            "kappa.ron" => t.replace(
+                "default: UpTo(\"unsupervised\")",
+                "default: [\"autonomous\"]",
+            ),
             "human.ron" => t.replace("epsilon: 0.05", "epsilon: 1.5"),
             "feedback.ron" => t.replace("human_transition: MostLikely", "human_transition: Guess"),
             _ => t,

@@ -1,0 +1,155 @@
+//! Where a learner is not level-optimal: runs one learner of an experiment spec on the domain's
+//! default task and lists, after the last episode, every CAS state reachable under its plan
+//! whose level is not the competence χ, with κ, χ and the Q-values under λ̂ and λᴴ.
+//!
+//! `cargo run --release -p cas-experiment --example diagnose -- SPEC [EPISODES] [SEED]`
+//! (SPEC: a bundled name or a spec file). A diagnosis tool, not a test: the human answers from
+//! its own stream seeded with SEED, so the learner is one like those of a run, not trial 0.
+
+use cas_agent::metrics::{Competence, reachable_under};
+use cas_agent::{Agent, AgentConfig, World};
+use cas_compose::{Cas, CasParts};
+use cas_domain::StateId;
+use cas_experiment::LoadedSpec;
+use cas_feedback::{Human, HumanTruth, Signal};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+
+struct Sim {
+    truth: HumanTruth,
+    rng: ChaCha8Rng,
+}
+
+impl Human for Sim {
+    fn feedback(
+        &mut self,
+        s: StateId,
+        a: cas_domain::ActionId,
+        l: cas_autonomy::Level,
+        _: f64,
+    ) -> Signal {
+        let d = self.rng.random::<f64>();
+        self.truth.feedback(s, a, l, d)
+    }
+    fn permit(&mut self, s: StateId, a: cas_domain::ActionId, l: cas_autonomy::Level) -> bool {
+        self.truth.permit(s, a, l)
+    }
+    fn withdraw(
+        &mut self,
+        s: StateId,
+        a: cas_domain::ActionId,
+        l: cas_autonomy::Level,
+        sig: Signal,
+    ) -> bool {
+        self.truth.withdraw(s, a, l, sig)
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let mut args = std::env::args().skip(1);
+    let spec = args
+        .next()
+        .ok_or_else(|| anyhow::anyhow!("usage: diagnose SPEC [EPISODES] [SEED]"))?;
+    let loaded = LoadedSpec::resolve(&spec)?;
+    let episodes: u32 = args
+        .next()
+        .map_or(Ok(loaded.spec.episodes), |a| a.parse())?;
+    let seed: u64 = args.next().map_or(Ok(loaded.spec.seed), |a| a.parse())?;
+    // `all`: every CAS state with a plan action, not only the reachable ones.
+    let every = args.next().as_deref() == Some("all");
+    let bundle = loaded.load_domain()?;
+    let dm = bundle.base_model();
+    let levels = bundle.levels();
+    let config = AgentConfig {
+        exploration: loaded.spec.exploration.exploration(),
+        max_steps: loaded.spec.max_steps,
+        solver: loaded.spec.solver.config(),
+    };
+    let mut agent = Agent::new(bundle.kappa0(dm), bundle.estimator(dm)?, config.clone())
+        .with_classes(bundle.kappa.classes(dm))?;
+    let world = World {
+        domain: dm,
+        levels,
+        autonomy_cost: &bundle.levels.autonomy_cost,
+        human_cost: &bundle.feedback.human_cost,
+        human_transition: &bundle.feedback.human_transition,
+        cas_config: &bundle.cas,
+    };
+    let mut human = Sim {
+        truth: bundle.truth.clone(),
+        rng: ChaCha8Rng::seed_from_u64(seed ^ 0x5eed),
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut log = None;
+    for _ in 0..episodes {
+        log = Some(agent.run_episode(&world, &mut human, &mut rng)?);
+    }
+    let log = log.ok_or_else(|| anyhow::anyhow!("no episode"))?;
+    let chi = Competence::compute(&world, &bundle.truth, &config.solver)?;
+    let mut reachable = reachable_under(&log.plan, &world);
+    if every {
+        reachable.iter_mut().for_each(|x| *x = true);
+    }
+    let lambda = cas_feedback::FeedbackProfile::from_fn(dm, levels, |s, a, l| {
+        agent.estimator().predict(dm, s, a, l).proceed()
+    })?;
+    let lambda_h = bundle.truth.profile(dm, levels)?;
+    let kappa_h = bundle.truth.kappa_profile(dm, levels)?;
+    let parts = |kappa, feedback| CasParts {
+        domain: dm,
+        levels,
+        kappa,
+        autonomy_cost: &bundle.levels.autonomy_cost,
+        feedback,
+        human_cost: &bundle.feedback.human_cost,
+        human_transition: &bundle.feedback.human_transition,
+        config: &bundle.cas,
+    };
+    let agent_cas = Cas::new(parts(agent.kappa(), &lambda))?;
+    let truth_cas = Cas::new(parts(&kappa_h, &lambda_h))?;
+    let n_levels = levels.len();
+    let (mut n, mut bad) = (0, 0);
+    for (i, &on) in reachable.iter().enumerate() {
+        let s_bar = StateId::new(i);
+        let Some((a, l)) = log.plan.action(s_bar) else {
+            continue;
+        };
+        if !on {
+            continue;
+        }
+        n += 1;
+        let opt = chi.optimal_levels(s_bar, a);
+        if opt.contains(l) {
+            continue;
+        }
+        bad += 1;
+        let s = StateId::new(i / n_levels);
+        let prev = cas_autonomy::Level::new(i % n_levels);
+        let fmt = |q: Option<Vec<f64>>| {
+            q.map_or("-".into(), |v| {
+                v.iter()
+                    .map(|x| format!("{x:.2}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
+        };
+        println!(
+            "{} prev={} plan=({}, {}) χ={} κ={} κᴴ={} refused={}\n    q(λ̂)=[{}] q(λᴴ)=[{}] truth plan={:?}",
+            dm.state_name(s),
+            levels.name(prev),
+            dm.action_name(a),
+            levels.name(l),
+            levels.display_set(opt),
+            levels.display_set(agent.kappa().allowed(s, a)),
+            levels.display_set(kappa_h.allowed(s, a)),
+            levels.display_set(agent.refused(s, a)),
+            fmt(agent_cas.q_values(&log.plan.values, s_bar, a)),
+            fmt(truth_cas.q_values(chi.values(), s_bar, a)),
+            chi.optimal_action(s_bar)
+                .map(|(a, l)| (dm.action_name(a).to_string(), levels.name(l).to_string())),
+        );
+    }
+    let which = if every { "" } else { "reachable " };
+    println!("{bad} of {n} {which}CAS states not level-optimal after {episodes} episodes");
+    Ok(())
+}
