@@ -535,6 +535,12 @@ impl Agent {
     /// levels k. It is positive exactly when a possible signal moves the best allowed level,
     /// and it vanishes as n grows unless p̂ sits on the tie between two levels (Proposition 1:
     /// "EVSI = 0" in the limit). Levels without signals (manual, unsupervised) teach nothing.
+    ///
+    /// A level never tried in a situation like s̄'s is always informative: its λ̂ is the prior
+    /// alone, and §4.3 asks the system to "explore levels of autonomy that it has reason to
+    /// believe may be more cost effective [...] so that it may generate the data it needs". (The
+    /// one-signal EVSI alone would stop too early there: when one signal cannot move the prior
+    /// across the decision but several could, the level would never be tried.)
     fn informative(
         &self,
         cas: &Cas<'_>,
@@ -551,6 +557,9 @@ impl Agent {
         let dm = cas.parts().domain;
         let (s, _) = cas.index().split_state(s_bar);
         let values = &exec.values;
+        if self.estimator.observations(dm, s, a, l) == 0.0 {
+            return true;
+        }
         let p = self.estimator.predict(dm, s, a, l).proceed();
         let n = self.estimator.evidence(dm, s, a, l);
         let others = allowed

@@ -59,6 +59,14 @@ pub trait FeedbackEstimator {
     /// If `level` is not a level.
     fn evidence(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64;
 
+    /// The signals observed behind λ̂(· | s, a, level) (the part of
+    /// [`FeedbackEstimator::evidence`] that is data, not prior): 0 for a level never tried in
+    /// a situation like s.
+    ///
+    /// # Panics
+    /// If `level` is not a level.
+    fn observations(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64;
+
     /// Fits, then returns λ̂ for every row of `dm` and every level.
     fn profile(&mut self, dm: &DomainModel) -> FeedbackProfile {
         self.fit();
@@ -278,8 +286,12 @@ impl FeedbackEstimator for CountsEstimator {
 
     /// The observations at the key plus 2·prior (exactly the Beta posterior's n).
     fn evidence(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64 {
+        self.observations(dm, s, a, level) + 2.0 * self.prior
+    }
+
+    fn observations(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64 {
         let [yes, no] = self.counts(dm, s, a, level);
-        yes + no + 2.0 * self.prior
+        yes + no
     }
 }
 
@@ -418,12 +430,16 @@ impl FeedbackEstimator for LogisticEstimator {
     /// The observations with exactly these features and level, plus 2 (the weight of a
     /// uniform prior): a lower bound, since the fit also pools data from similar states.
     fn evidence(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64 {
+        self.observations(dm, s, a, level) + 2.0
+    }
+
+    fn observations(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> f64 {
         let [yes, no] = self
             .data
             .get(&(a, self.codes(dm, s, level)))
             .copied()
             .unwrap_or([0.0; 2]);
-        yes + no + 2.0
+        yes + no
     }
 }
 

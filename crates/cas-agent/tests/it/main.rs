@@ -5,3 +5,4 @@ mod av;
 mod campus;
 mod convergence;
 mod feedback_log;
+mod theorem;
