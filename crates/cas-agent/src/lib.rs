@@ -22,43 +22,42 @@
 //! manual level it keeps κ(s, a) as it is (the agent may ask again). An episode that reaches
 //! `max_steps` steps without reaching a goal is `truncated`.
 //!
-//! # Gated exploration ([`Exploration::Gated`], the default of the paper)
+//! # Gated exploration ([`Exploration::Gated`], the paper's §4.3)
 //! At every step, with the plan's (a, l) at s̄, the candidates are l and some of its adjacent
 //! levels, chosen by the [`GatedScope`]. Each gets probability softmax(−q(s̄, (a, l′))/T), with q
 //! from [`Cas::q_value`](cas_compose::Cas::q_value) on the current values (a level outside
 //! κ(s, a) is valued as if it were allowed; a level whose q is undefined or infinite gets 0);
 //! one level is drawn. A level in κ(s, a) is used at once. For a level outside it the human is
 //! asked ([`Human::permit`](cas_feedback::Human::permit)): granted → κ(s, a) gains the level
-//! for good and the step is taken at it now, so λ̂ gets data there (κ changed, so the next
-//! episode compiles anew; the running plan stays valid, since Π_κ only grew); refused → the
-//! step is taken at l and the refusal is remembered (no re-asking). κ changes only through
-//! grants: nothing is ever revoked, because once λ̂ is right the plan picks the best allowed
-//! level by itself.
+//! (on the whole class of (s, a), [`Agent::with_classes`]) and the step is taken at it now, so
+//! λ̂ gets data there; refused → the step is taken at l and the refusal is remembered.
 //!
-//! - [`GatedScope::NewLevels`] (the default): the candidates are l and the adjacent levels
-//!   **not in κ(s, a)** that the human has not refused for this (s, a) during the agent's life
-//!   (the trial), nor stopped in this episode. When no such level is left no draw is made.
+//! - [`GatedScope::Stationary`] (the default): every adjacent level not stopped in this
+//!   episode and not refused or withdrawn during the agent's life. A disallowed level stays a
+//!   candidate until the human has answered for it; an allowed one while it is *informative*:
+//!   it was never tried in a situation like s̄'s, or one more signal there could change the best
+//!   allowed level for (s̄, a) (its expected value of sample information is positive: the
+//!   λ-stationarity of Definition 4.4, computed exactly for a Beta belief; see
+//!   `Agent::informative`). Exploration of a pair therefore ends because λ̂ settled there, which
+//!   is the reason Theorem 1's proof gives ("since λ is converged, exploration will
+//!   terminate"), and every adjacent level keeps a positive probability until then.
+//! - [`GatedScope::NewLevels`]: only the adjacent levels not in κ(s, a) and never refused;
+//!   choosing among allowed levels is left to the planner, so an allowed level the prior makes
+//!   look worse is never tried and its λ̂ stays at the prior.
 //! - [`GatedScope::AllAdjacent`]: l and every adjacent level, allowed or not, minus the levels
-//!   stopped or refused for this (s, a) earlier in the *episode*; one draw every step.
+//!   stopped or refused for this (s, a) earlier in the *episode*; one draw every step, forever.
 //!
-//! Why NewLevels is the reading of the paper: §4.3 explores "levels of autonomy that it has
-//! reason to believe may be more cost effective than its current level", and the gate exists
-//! because "the system must obtain permission from a human before exploring a new (disallowed)
-//! level". The choice between levels that are already allowed is what the planner does
-//! anyway: it picks the cheapest allowed level under λ̂. And Theorem 1's proof sketch ends
-//! with "since λ is converged, exploration will terminate": under NewLevels it does, once
-//! every adjacent level of every planned (s, a) has been granted or refused, while AllAdjacent
-//! keeps drawing allowed-but-worse levels at a fixed rate forever (at a plain campus cell,
-//! supervised next to unsupervised costs ρ = 1 more: e⁻¹/(1 + e⁻¹) ≈ 27 % of the steps).
-//! The simulated human's permission ([`cas_feedback::HumanTruth`]) is deterministic (κᴴ), so
-//! asking again after a refusal is pointless; a real human might change their mind, and
-//! AllAdjacent (refusals forgotten between episodes) is the option for that. The price of
-//! NewLevels: an allowed level the planner never picks (its prior λ̂ makes it look worse) is
-//! never tried, so λ̂ there stays at its prior; exploration only widens κ.
+//! # Two-way κ
+//! After every stop (⊖ or ⊘) the human is asked whether it also withdraws the level
+//! ([`Human::withdraw`](cas_feedback::Human::withdraw)); a withdrawal removes it from κ on the
+//! class of (s, a) (a row left empty keeps the manual levels) and is remembered like a refusal.
+//! The simulated human withdraws exactly the levels outside κᴴ: the human is the authority
+//! (§2), and κᴴ is what it "will allow the system to operate in" (Definition 4.2).
 //!
 //! Under Theorem 1's conditions (a stationary human, no starved pairs, a κᴴ path from κ₀ to χ
-//! through levels adjacent to the plan's level) every new level on the path keeps a positive
-//! probability of being tried, so κ reaches χ and λ̂ converges there. The candidates are
+//! through levels adjacent to the plan's level) every level on the path keeps a positive
+//! probability of being tried until λ̂ has settled there, so κ reaches χ (test
+//! `theorem::under_the_premise_the_loop_becomes_level_optimal_everywhere`). The candidates are
 //! adjacent to the *plan's* level only: a level two steps away is explored only once the level
 //! between becomes the plan's choice.
 //!
@@ -85,7 +84,8 @@
 //!   and per candidate tried by the authors' update. The same seed gives the same log.
 //! - The plan in an [`EpisodeLog`] is the episode-start plan (the one the experiments judge);
 //!   re-plans only steer the rest of the episode.
-//! - χ is computed, never tabulated: [`metrics::Competence`] solves the CAS under λᴴ and κᴴ.
+//! - χ is computed, never tabulated: [`metrics::Competence`] solves the CAS under λᴴ (and the
+//!   agent's κ or κᴴ, [`metrics::CompetenceBasis`]).
 
 mod agent;
 mod config;

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::bundle::{BundleError, Domain, DomainBundle};
 
 /// The bundled specs: (name, text), in documentation order.
-pub const BUILTIN: [(&str, &str); 4] = [
+pub const BUILTIN: [(&str, &str); 5] = [
     (
         "campus-single",
         include_str!("../../../domains/experiments/campus-single.ron"),
@@ -32,6 +32,10 @@ pub const BUILTIN: [(&str, &str); 4] = [
     (
         "campus-sweep",
         include_str!("../../../domains/experiments/campus-sweep.ron"),
+    ),
+    (
+        "av-sweep",
+        include_str!("../../../domains/experiments/av-sweep.ron"),
     ),
 ];
 
