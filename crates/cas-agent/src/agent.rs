@@ -536,11 +536,14 @@ impl Agent {
     /// and it vanishes as n grows unless p̂ sits on the tie between two levels (Proposition 1:
     /// "EVSI = 0" in the limit). Levels without signals (manual, unsupervised) teach nothing.
     ///
-    /// A level never tried in a situation like s̄'s is always informative: its λ̂ is the prior
-    /// alone, and §4.3 asks the system to "explore levels of autonomy that it has reason to
-    /// believe may be more cost effective [...] so that it may generate the data it needs". (The
-    /// one-signal EVSI alone would stop too early there: when one signal cannot move the prior
-    /// across the decision but several could, the level would never be tried.)
+    /// A level never tried in a situation like s̄'s is informative when it would be the best
+    /// allowed level under *some* λ (Q at λ(proceed) = 1 or 0 below the others'): its λ̂ is the
+    /// prior alone, and §4.3 asks the system to "explore levels of autonomy that it has reason
+    /// to believe may be more cost effective [...] so that it may generate the data it needs".
+    /// (The one-signal EVSI alone would stop too early there: when one signal cannot move the
+    /// prior across the decision but several could, the level would never be tried.) A level
+    /// that no λ can make the best, such as supervised beside unsupervised on a plain cell, is
+    /// never tried.
     fn informative(
         &self,
         cas: &Cas<'_>,
@@ -557,9 +560,6 @@ impl Agent {
         let dm = cas.parts().domain;
         let (s, _) = cas.index().split_state(s_bar);
         let values = &exec.values;
-        if self.estimator.observations(dm, s, a, l) == 0.0 {
-            return true;
-        }
         let p = self.estimator.predict(dm, s, a, l).proceed();
         let n = self.estimator.evidence(dm, s, a, l);
         let others = allowed
@@ -574,6 +574,10 @@ impl Agent {
                 .unwrap_or(f64::INFINITY)
         };
         let best = |proceed: f64| others.min(q_at(proceed));
+        if self.estimator.observations(dm, s, a, l) == 0.0 {
+            let tol = 1e-9 * (1.0 + others.abs());
+            return q_at(1.0).min(q_at(0.0)) < others - tol;
+        }
         let now = best(p);
         if !now.is_finite() {
             return false;

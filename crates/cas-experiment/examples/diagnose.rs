@@ -85,7 +85,8 @@ fn main() -> anyhow::Result<()> {
         log = Some(agent.run_episode(&world, &mut human, &mut rng)?);
     }
     let log = log.ok_or_else(|| anyhow::anyhow!("no episode"))?;
-    let chi = Competence::compute(&world, &bundle.truth, &config.solver)?;
+    let chi =
+        Competence::compute_under(&world, &bundle.truth, Some(&log.plan.kappa), &config.solver)?;
     let mut reachable = reachable_under(&log.plan, &world);
     if every {
         reachable.iter_mut().for_each(|x| *x = true);
