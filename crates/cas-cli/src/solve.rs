@@ -4,12 +4,10 @@
 //! The directory half of `cas solve` is `solve_domain.rs`; `main` picks this one for a path
 //! that is not a directory.
 
-use std::fs;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, bail, ensure};
+use anyhow::{Context, ensure};
 use cas_explicit::ExplicitMdp;
 use cas_solver::{Envelope, Method, SolveError, SolverConfig, SparseSsp, Unreachable};
 
@@ -112,31 +110,14 @@ pub fn run(tra: &Path, opts: &ExplicitSolve) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes one value per line (Rust's shortest round-trip form; `inf` for +∞) to a temporary
-/// file beside `path`, then renames it over `path`, so readers never see half a file.
+/// Writes one value per line (Rust's shortest round-trip form; `inf` for +∞) atomically
+/// ([`cas_report::write_atomic_with`]), so readers never see half a file.
 fn write_values(path: &Path, values: &[f64]) -> anyhow::Result<()> {
-    let Some(name) = path.file_name() else {
-        bail!("not a file name");
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| -> std::io::Result<()> {
-        let mut out = BufWriter::new(fs::File::create(&tmp)?);
+    cas_report::write_atomic_with(path, |out| {
         for v in values {
             writeln!(out, "{v}")?;
         }
-        out.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    Ok(result?)
+        Ok(())
+    })
+    .map_err(|(p, e)| anyhow::anyhow!("{}: {e}", p.display()))
 }

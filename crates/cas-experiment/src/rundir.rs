@@ -2,7 +2,6 @@
 //! helpers around them (UTC timestamps, git revision, atomic writes, the overwrite guard).
 
 use std::fs;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -35,24 +34,13 @@ pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunDirError + '_
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename. The
-/// temporary file's name has the process id, so processes of a split run sharing a directory
-/// never write the same temporary file.
+/// Writes `bytes` to `path` atomically ([`cas_report::write_atomic`]: a temporary file
+/// `.NAME.PID-K.tmp` beside it, synced and renamed; removed again if anything fails).
 ///
 /// # Errors
 /// [`RunDirError::Io`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunDirError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    {
-        let mut f = fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-    }
-    fs::rename(&tmp, path).map_err(io(path))
+    cas_report::write_atomic(path, bytes).map_err(|(path, source)| RunDirError::Io { path, source })
 }
 
 /// Creates `dir` for a new run. An existing empty directory is used; an existing non-empty one

@@ -457,14 +457,17 @@ pub struct WarmStartRecord {
 /// [`OperatorError::Io`] if the file cannot be written.
 pub fn write_session(dir: &Path, file: &SessionFile<'_>) -> Result<PathBuf, OperatorError> {
     let path = dir.join("session.json");
-    let tmp = dir.join("session.json.tmp");
-    let text = serde_json::to_string_pretty(file).expect("a session serialises");
-    let io = |p: &Path| {
-        let p = p.display().to_string();
-        move |source| OperatorError::Io { path: p, source }
-    };
-    std::fs::write(&tmp, text + "\n").map_err(io(&tmp))?;
-    std::fs::rename(&tmp, &path).map_err(io(&path))?;
+    let text = serde_json::to_string_pretty(file).expect("a session serialises") + "\n";
+    cas_experiment::rundir::write_atomic(&path, text.as_bytes()).map_err(|e| match e {
+        cas_experiment::rundir::RunDirError::Io { path, source } => OperatorError::Io {
+            path: path.display().to_string(),
+            source,
+        },
+        other => OperatorError::Io {
+            path: path.display().to_string(),
+            source: std::io::Error::other(other.to_string()),
+        },
+    })?;
     Ok(path)
 }
 

@@ -28,6 +28,7 @@ mod writer;
 use std::path::{Path, PathBuf};
 
 pub use error::ReportError;
+pub use fsio::{write_atomic, write_atomic_with};
 pub use metrics::{
     EpisodeStat, LevelStat, METRICS_DIR, METRICS_FILES, Metrics, SignalStat, SubsetStat,
 };
@@ -221,7 +222,7 @@ pub fn rebuild(
     let plots = plot(run_dir)?;
     let text = render_summary(&aggregate, paper);
     let summary = run_dir.join(SUMMARY_FILE);
-    fsio::write_atomic(&summary, text.as_bytes())?;
+    fsio::write_file(&summary, text.as_bytes())?;
     Ok(Report {
         aggregate,
         plots,

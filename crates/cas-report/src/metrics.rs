@@ -283,7 +283,7 @@ impl Metrics {
     pub fn write(&self, metrics_dir: &Path) -> Result<(), ReportError> {
         fsio::create_dir(metrics_dir)?;
         for (name, bytes) in METRICS_FILES.iter().zip(self.to_csv()?) {
-            fsio::write_atomic(&metrics_dir.join(name), &bytes)?;
+            fsio::write_file(&metrics_dir.join(name), &bytes)?;
         }
         Ok(())
     }

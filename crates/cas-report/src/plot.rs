@@ -70,10 +70,10 @@ fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Result<Vec<PathBuf>,
                 message,
             })?;
     }
-    fsio::write_atomic(&svg_path, svg.as_bytes())?;
+    fsio::write_file(&svg_path, svg.as_bytes())?;
 
     let png_path = dir.join(format!("{stem}.png"));
-    let tmp = fsio::temp_path(&png_path);
+    let tmp = fsio::temp_path(&png_path, true);
     let drawn = {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
         figure

@@ -434,7 +434,7 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
 pub fn summarize(run_dir: &Path, paper: &PaperReference) -> Result<String, ReportError> {
     let aggregate = Aggregate::load(run_dir, &AggregateOptions::default())?;
     let text = render_summary(&aggregate, paper);
-    fsio::write_atomic(&run_dir.join(SUMMARY_FILE), text.as_bytes())?;
+    fsio::write_file(&run_dir.join(SUMMARY_FILE), text.as_bytes())?;
     Ok(text)
 }
 

@@ -176,7 +176,7 @@ impl TrialWriter {
     pub fn finish_done(self, done_json: &str) -> Result<PathBuf, ReportError> {
         let dir = self.finish()?;
         let path = dir.join(DONE_FILE);
-        fsio::write_atomic(&path, done_json.as_bytes())?;
+        fsio::write_file(&path, done_json.as_bytes())?;
         let _ = fs::File::open(&dir).and_then(|d| d.sync_all());
         Ok(dir)
     }
@@ -199,5 +199,5 @@ pub fn write_rows<T: Serialize>(
     rows: &[T],
 ) -> Result<(), ReportError> {
     let bytes = fsio::csv_bytes(header, rows).map_err(|m| ReportError::row(path, None, m))?;
-    fsio::write_atomic(path, &bytes)
+    fsio::write_file(path, &bytes)
 }
