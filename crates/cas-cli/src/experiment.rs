@@ -39,11 +39,86 @@ pub struct Args {
     pub quiet: bool,
 }
 
+/// The exit code of an interrupted run (128 + SIGINT, as shells report Ctrl-C).
+pub const INTERRUPTED_EXIT: i32 = 130;
+
+/// On SIGINT or SIGTERM: marks the run in progress `interrupted` in its manifest, prints the
+/// command that resumes it, and exits with [`INTERRUPTED_EXIT`].
+fn handle_interrupts(argv: Vec<String>) -> anyhow::Result<()> {
+    ctrlc::set_handler(move || {
+        let done = cas_experiment::rundir::interrupt();
+        let command = match (&done.resume_dir, done.only_trial) {
+            (None, _) => None,
+            (Some(_), Some(_)) => Some(shell_words(&argv)),
+            (Some(dir), None) => Some(shell_words(&resume_argv(&argv, dir))),
+        };
+        eprintln!();
+        match command {
+            None => eprintln!("interrupted before the run directory was prepared"),
+            Some(command) => {
+                let dir = done
+                    .resume_dir
+                    .as_deref()
+                    .unwrap_or(std::path::Path::new("."));
+                if done.marked {
+                    eprintln!(
+                        "interrupted: {} is marked `interrupted`",
+                        dir.join("manifest.json").display()
+                    );
+                } else {
+                    eprintln!("interrupted: {}", dir.display());
+                }
+                eprintln!("the finished trials are kept; continue with:\n  {command}");
+            }
+        }
+        std::process::exit(INTERRUPTED_EXIT);
+    })
+    .context("cannot install the SIGINT/SIGTERM handler")
+}
+
+/// `argv` with `--out DIR`, `--force` and any `--resume DIR` replaced by `--resume dir`.
+fn resume_argv(argv: &[String], dir: &std::path::Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut args = argv.iter();
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--out" | "--resume" => {
+                args.next();
+            }
+            "--force" => {}
+            _ if a.starts_with("--out=") || a.starts_with("--resume=") => {}
+            _ => out.push(a.clone()),
+        }
+    }
+    out.push("--resume".into());
+    out.push(dir.display().to_string());
+    out
+}
+
+/// `words` as one shell command line (single-quoted where needed).
+fn shell_words(words: &[String]) -> String {
+    words
+        .iter()
+        .map(|w| {
+            if !w.is_empty()
+                && w.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
+            {
+                w.clone()
+            } else {
+                format!("'{}'", w.replace('\'', "'\\''"))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// Runs the experiment and prints the run directory and the level table.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.threads == Some(0) {
         anyhow::bail!("--threads must be at least 1");
     }
+    handle_interrupts(std::env::args().collect())?;
     let loaded = LoadedSpec::resolve(&args.spec)?;
     let mode = match (args.only_trial, &args.resume) {
         (Some(k), _) => RunMode::OnlyTrial(k),
@@ -126,4 +201,35 @@ fn run_sweep(
         println!("table: {}", sweep.dir.join("sweep.md").display());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_resume_command_replaces_out_and_force() {
+        let argv: Vec<String> = [
+            "cas",
+            "experiment",
+            "campus-single",
+            "--quick",
+            "--out",
+            "r x",
+            "--force",
+        ]
+        .map(String::from)
+        .into();
+        let resumed = resume_argv(&argv, std::path::Path::new("r x"));
+        assert_eq!(
+            shell_words(&resumed),
+            "cas experiment campus-single --quick --resume 'r x'"
+        );
+        let again = resume_argv(&resumed, std::path::Path::new("d"));
+        assert_eq!(
+            shell_words(&again),
+            "cas experiment campus-single --quick --resume d"
+        );
+        assert_eq!(shell_words(&["it's".to_string()]), "'it'\\''s'");
+    }
 }

@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::bundle::{Domain, DomainBundle};
 use crate::progress::{Progress, ProgressMode};
-use crate::rundir::{self, GitInfo, RunDirError, Utc, write_atomic};
+use crate::rundir::{self, GitInfo, RunDirError, RunLock, Utc, write_atomic};
 use crate::spec::{ExperimentSpec, LoadedSpec, SpecError, SpecOrigin, TaskSpec};
 
 /// The streams of trial K: `3K + AGENT_STREAM` etc.
@@ -936,7 +936,9 @@ fn is_unstarted(dir: &Path) -> Result<bool, RunError> {
     for entry in fs::read_dir(dir).map_err(rundir::io(dir))? {
         let entry = entry.map_err(rundir::io(dir))?;
         let name = entry.file_name().to_string_lossy().into_owned();
-        let ours = name == "inputs" || (name.starts_with('.') && name.ends_with(".tmp"));
+        let ours = name == "inputs"
+            || rundir::is_lock_file(&name)
+            || (name.starts_with('.') && name.contains(".tmp"));
         if !ours {
             return Ok(false);
         }
@@ -961,6 +963,8 @@ struct Prepared {
     feedback_log: Option<(FeedbackLog, String)>,
     run_dir: PathBuf,
     started: Utc,
+    /// Held while the directory is written.
+    _lock: RunLock,
 }
 
 /// Resolves the spec, checks the mode against it, and prepares the run directory as the mode
@@ -1014,25 +1018,30 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
         Err(e) => return Err(rundir::io(&config_path)(e).into()),
     };
-    let fresh = match (options.mode, &existing) {
-        (RunMode::Full | RunMode::Plan, _) => {
-            rundir::prepare(&run_dir, options.force)?;
-            true
-        }
+    // Every check that can refuse the directory runs before its lock is taken, so a refused
+    // directory gains no lock file; the config is checked again under the lock.
+    let (fresh, lock) = match (options.mode, &existing) {
+        (RunMode::Full | RunMode::Plan, _) => (true, rundir::prepare(&run_dir, options.force)?),
         (RunMode::OnlyTrial(_) | RunMode::Resume, Some(text)) => {
             check_config(&run_dir, text, &wanted)?;
-            false
+            let lock = match options.mode {
+                RunMode::OnlyTrial(k) => RunLock::trial(&run_dir, k)?,
+                _ => RunLock::exclusive(&run_dir)?,
+            };
+            let again = fs::read_to_string(&config_path).map_err(rundir::io(&config_path))?;
+            check_config(&run_dir, &again, &wanted)?;
+            (false, lock)
         }
-        (RunMode::OnlyTrial(_), None) => {
+        (RunMode::OnlyTrial(k), None) => {
             fs::create_dir_all(&run_dir).map_err(rundir::io(&run_dir))?;
-            true
+            (true, RunLock::trial(&run_dir, k)?)
         }
         (RunMode::Resume, None) => {
             if !is_unstarted(&run_dir)? {
                 return Err(RunError::NotARunDir(run_dir));
             }
             fs::create_dir_all(&run_dir).map_err(rundir::io(&run_dir))?;
-            true
+            (true, RunLock::exclusive(&run_dir)?)
         }
     };
     if fresh {
@@ -1059,6 +1068,7 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         feedback_log,
         run_dir,
         started,
+        _lock: lock,
     })
 }
 
@@ -1123,10 +1133,7 @@ fn manifest<'a>(
 
 fn write_manifest(run_dir: &Path, m: &Manifest<'_>) -> Result<(), RunError> {
     let text = serde_json::to_string_pretty(m).expect("a manifest serialises") + "\n";
-    Ok(write_atomic(
-        &run_dir.join("manifest.json"),
-        text.as_bytes(),
-    )?)
+    Ok(rundir::write_manifest_text(run_dir, &text)?)
 }
 
 /// Runs `loaded` as `options` say: writes the run directory and returns its summary.
@@ -1186,6 +1193,11 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
         }
     }
     let only = matches!(options.mode, RunMode::OnlyTrial(_));
+    let only_trial = match options.mode {
+        RunMode::OnlyTrial(k) => Some(k),
+        _ => None,
+    };
+    rundir::begin_run(run_dir, only_trial);
     let mut manifest = manifest(loaded, options, &prepared, threads, "running");
     let manifest_path = run_dir.join("manifest.json");
     if only {

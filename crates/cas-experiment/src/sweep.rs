@@ -71,10 +71,15 @@ pub fn run_sweep(
         (None, RunMode::Full) => default_out(&spec.name, Utc::now()),
         (None, mode) => return Err(RunError::NeedsOut(mode.flag())),
     };
-    if variant.is_none() && options.mode == RunMode::Full {
-        rundir::prepare(&dir, options.force)?;
+    // The sweep directory is held for the whole sweep (each variant's run locks its own).
+    let _lock = if variant.is_none() && options.mode == RunMode::Full {
+        Some(rundir::prepare(&dir, options.force)?)
     } else {
         fs::create_dir_all(&dir).map_err(rundir::io(&dir))?;
+        None
+    };
+    if options.mode != RunMode::Plan {
+        rundir::begin_sweep(&dir);
     }
     write_atomic(&dir.join("sweep.ron"), loaded.text.as_bytes())?;
     let mut runs = Vec::new();

@@ -53,6 +53,8 @@ fn a_quick_campus_single_run_writes_every_file_of_the_run_directory() {
     assert_eq!(summary.run_dir, dir);
     let all = files(&dir);
     let mut expected: Vec<String> = vec![
+        // The run directory's lock, empty once the run is over (no holder is named).
+        ".lock".into(),
         "manifest.json".into(),
         "config.ron".into(),
         "summary.md".into(),
@@ -83,6 +85,7 @@ fn a_quick_campus_single_run_writes_every_file_of_the_run_directory() {
     expected.sort();
     let found: Vec<PathBuf> = all.keys().cloned().collect();
     assert_eq!(found, expected);
+    assert!(all[Path::new(".lock")].is_empty());
     // No temporary file or directory is left behind.
     assert!(!found.iter().any(|p| p.to_string_lossy().contains(".tmp")));
 
