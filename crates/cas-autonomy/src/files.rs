@@ -7,7 +7,8 @@
 use std::collections::BTreeMap;
 
 use cas_domain::{
-    ActionFilter, ActionId, DomainModel, FileError, Pattern, SourceFile, StateId, in_file_order,
+    ActionFilter, ActionId, DomainModel, FileError, Pattern, Problems, SourceFile, StateId,
+    in_file_order,
 };
 use serde::Deserialize;
 
@@ -74,7 +75,7 @@ impl LevelsConfig {
     /// name, an edge naming an unknown level or a level and itself, a negative or non-finite
     /// `switch_cost`.
     pub fn load(src: &SourceFile) -> Result<LevelsConfig, Vec<FileError>> {
-        let file: LevelsFile = src.parse().map_err(|e| vec![e])?;
+        let file: LevelsFile = src.parse_all()?;
         let mut errors = Vec::new();
         let levels_at = || src.locate("levels", 0);
         let n = file.levels.len();
@@ -93,30 +94,40 @@ impl LevelsConfig {
                 LevelsError::TooMany(n).to_string(),
             ));
         }
-        // The k-th entry named N is the (number of earlier entries named N)-th occurrence of
-        // `"N"` after `levels:`, which tells repeated names apart.
-        let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+        // The k-th entry named N is the next occurrence of `"N"` after the previous entry
+        // named N (the first: after `levels:`), which tells repeated names apart; each name's
+        // search resumes where its previous one stopped, so the file is read once per name.
+        let mut count: BTreeMap<&str, usize> = BTreeMap::new();
+        for entry in &file.levels {
+            *count.entry(entry.name.as_str()).or_insert(0) += 1;
+        }
+        let mut previous: BTreeMap<&str, Option<(usize, usize)>> = BTreeMap::new();
         for entry in &file.levels {
             let name = entry.name.as_str();
-            let occurrence = seen.entry(name).or_insert(0);
             let problem = if name.is_empty() {
                 Some(LevelsError::EmptyName)
-            } else if *occurrence > 0 {
+            } else if previous.contains_key(name) {
                 Some(LevelsError::DuplicateName(name.to_string()))
             } else {
                 None
             };
-            if let Some(problem) = problem {
-                let message = problem.to_string();
-                errors.push(nth_after(
-                    src,
-                    levels_at(),
-                    &quoted(name),
-                    *occurrence,
-                    message,
-                ));
+            if problem.is_none() && count[name] == 1 {
+                continue;
             }
-            *occurrence += 1;
+            let needle = quoted(name);
+            let at = match previous.get(name) {
+                Some(&prev) => prev
+                    .and_then(|p| locate_after(src, just_after(p), &needle))
+                    .or(prev),
+                None => match levels_at() {
+                    Some(from) => locate_after(src, from, &needle).or(Some(from)),
+                    None => src.locate(&needle, 0),
+                },
+            };
+            previous.insert(name, at);
+            if let Some(problem) = problem {
+                errors.push(src.error_at_pos(at, problem.to_string()));
+            }
         }
         let adjacency = match &file.adjacency {
             AdjacencyFile::Ordered => Some(Adjacency::Ordered),
@@ -195,33 +206,6 @@ impl LevelsConfig {
     }
 }
 
-/// An error at the `n`-th (0-based) occurrence of `needle` at or after `from` (anywhere if
-/// `from` is `None`); at the last occurrence found, or `from`, when there are fewer.
-fn nth_after(
-    src: &SourceFile,
-    from: Option<(usize, usize)>,
-    needle: &str,
-    n: usize,
-    message: String,
-) -> FileError {
-    let mut at = match from {
-        Some(f) => locate_after(src, f, needle).or(Some(f)),
-        None => src.locate(needle, 0),
-    };
-    for _ in 0..n {
-        match at.and_then(|pos| locate_after(src, just_after(pos), needle)) {
-            Some(next) => at = Some(next),
-            None => break,
-        }
-    }
-    FileError {
-        file: src.name().to_string(),
-        line: at.map_or(0, |p| p.0),
-        column: at.map_or(0, |p| p.1),
-        message,
-    }
-}
-
 /// The compiled κ₀ rules of `kappa.ron`: the first rule whose pattern matches (s, a) gives
 /// κ₀(s, a), else `default` does.
 #[derive(Clone, Debug, PartialEq)]
@@ -243,8 +227,8 @@ impl KappaRules {
         dm: &DomainModel,
         levels: &Levels,
     ) -> Result<KappaRules, Vec<FileError>> {
-        let file: KappaFile = src.parse().map_err(|e| vec![e])?;
-        let mut errors = Vec::new();
+        let file: KappaFile = src.parse_all()?;
+        let mut errors = Problems::new();
         let default = level_set(
             src,
             || src.locate("default", 0),
@@ -256,35 +240,39 @@ impl KappaRules {
         .ok();
         let mut rules = Vec::with_capacity(file.rules.len());
         for (k, rule) in file.rules.into_iter().enumerate() {
-            // Located only on a problem: searching for the k-th `when` is a scan of the file.
+            // Located only on a problem: the k-th `when` is found once for all rules.
             let from = || anchor(src, "when", k);
             let context = format!("rule {}", k + 1);
             let pattern = Pattern {
                 when: rule.when,
                 actions: rule.actions,
             };
-            let compiled = pattern
-                .compile_for_agent_all(dm)
-                .map_err(|e| errors.extend(pattern_errors(src, from(), &context, &e)))
-                .ok();
-            let set = level_set(
-                src,
-                || from().and_then(|pos| locate_after(src, pos, "allow")),
-                &format!("{context}: allow"),
-                levels,
-                &rule.allow,
-            )
-            .map_err(|e| errors.extend(e))
-            .ok();
-            if let (Some(compiled), Some(set)) = (compiled, set) {
-                rules.push((compiled, set));
+            let compiled = pattern.compile_for_agent_all(dm);
+            let set = resolve_levels(levels, &rule.allow);
+            match (compiled, set) {
+                (Ok(compiled), Ok(set)) => rules.push((compiled, set)),
+                (compiled, set) if from().is_some_and(|pos| errors.beyond_cap(pos)) => {
+                    errors.count(compiled.err().map_or(0, |e| e.len()));
+                    errors.count(set.err().unwrap_or(0));
+                }
+                (compiled, set) => {
+                    if let Err(e) = compiled {
+                        errors.extend(pattern_errors(src, from(), &context, &e));
+                    }
+                    if set.is_err() {
+                        let at = || from().and_then(|pos| locate_after(src, pos, "allow"));
+                        let context = format!("{context}: allow");
+                        let e = level_set(src, at, &context, levels, &rule.allow);
+                        errors.extend(e.err().into_iter().flatten());
+                    }
+                }
             }
         }
         match default {
             Some(default) if errors.is_empty() => Ok(KappaRules {
                 rules: FirstMatch::new(rules, default),
             }),
-            _ => Err(in_file_order(errors)),
+            _ => Err(errors.into_sorted()),
         }
     }
 
@@ -308,6 +296,26 @@ impl KappaRules {
     /// Whether the file has no rule.
     pub fn is_empty(&self) -> bool {
         self.rules.is_empty()
+    }
+}
+
+/// The non-empty level set named by `names`, or the number of its problems (each unknown name;
+/// one for an empty list), without locating them: see [`level_set`].
+pub fn resolve_levels(levels: &Levels, names: &[String]) -> Result<LevelSet, usize> {
+    let mut set = LevelSet::EMPTY;
+    let mut unknown = 0;
+    for name in names {
+        match levels.level(name) {
+            Some(l) => {
+                set.insert(l);
+            }
+            None => unknown += 1,
+        }
+    }
+    match (unknown, set.is_empty()) {
+        (0, false) => Ok(set),
+        (0, true) => Err(1),
+        (n, _) => Err(n),
     }
 }
 

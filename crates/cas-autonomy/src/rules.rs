@@ -6,7 +6,7 @@
 //! searched from there, so the reported line is the rule's, not the token's first appearance
 //! anywhere in the file.
 
-pub use crate::files::level_set;
+pub use crate::files::{level_set, resolve_levels};
 
 use std::collections::BTreeMap;
 
@@ -67,15 +67,13 @@ pub fn anchor(src: &SourceFile, key: &str, k: usize) -> Option<(usize, usize)> {
 }
 
 /// The (line, column) of the first occurrence of `needle` at or after `from` (comments
-/// skipped), or `None`.
+/// skipped), or `None`: [`SourceFile::locate_after`], a forward search.
 pub fn locate_after(
     src: &SourceFile,
     from: (usize, usize),
     needle: &str,
 ) -> Option<(usize, usize)> {
-    (0..)
-        .map_while(|i| src.locate(needle, i))
-        .find(|&pos| pos >= from)
+    src.locate_after(from, needle)
 }
 
 /// An error located at the first occurrence of `needle` at or after `from`; at `from` itself if

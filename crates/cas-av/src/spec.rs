@@ -21,7 +21,7 @@ pub const MAX_OBSTACLES: usize = 16;
 /// How far a distribution's sum may stray from 1 (the same tolerance as the model check).
 const SUM_TOLERANCE: f64 = 1e-9;
 
-/// A RON map read in file order, duplicates kept (so they can be reported with a line).
+/// A RON map read in file order (a key given twice is refused by `SourceFile::parse`).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Entries<V>(pub(crate) Vec<(String, V)>);
 
@@ -304,7 +304,6 @@ fn distribution(
 ) -> Option<Vec<f64>> {
     let keys = pr.keys(at);
     let mut out = vec![0.0; values.len()];
-    let mut seen = vec![false; values.len()];
     let mut ok = true;
     let mut sum = 0.0;
     for (i, (name, p)) in entries.0.iter().enumerate() {
@@ -327,12 +326,7 @@ fn distribution(
             }
             continue;
         };
-        if seen[k] {
-            ok = false;
-            pr.at_pos(key, format!("{what}: `{name}` is listed twice"));
-            continue;
-        }
-        seen[k] = true;
+        // A key given twice was refused when the file was parsed.
         if !is_probability(*p) {
             ok = false;
             pr.at_pos(
@@ -369,7 +363,6 @@ fn moves_table(
 ) -> Vec<Option<Vec<f64>>> {
     let keys = pr.keys(at);
     let mut rows: Vec<Option<Vec<f64>>> = vec![None; values.len()];
-    let mut given = vec![false; values.len()];
     for (i, (from, row)) in table.0.iter().enumerate() {
         let key = keys.get(i).copied().or(at);
         let Some(k) = values.iter().position(|v| v == from) else {
@@ -391,14 +384,7 @@ fn moves_table(
             }
             continue;
         };
-        if given[k] {
-            pr.at_pos(
-                key,
-                format!("{context}: the row of `{from}` is given twice"),
-            );
-            continue;
-        }
-        given[k] = true;
+        // A row given twice was refused when the file was parsed (a map key twice).
         rows[k] = distribution(
             pr,
             key,
@@ -414,7 +400,7 @@ fn moves_table(
 impl Spec {
     /// Parses and validates `domain.ron`, reporting every problem found.
     pub(crate) fn parse(src: &SourceFile) -> Result<Spec, Vec<FileError>> {
-        let file: DomainFile = src.parse().map_err(|e| vec![e])?;
+        let file: DomainFile = src.parse_all()?;
         let mut pr = Problems {
             src,
             list: Vec::new(),

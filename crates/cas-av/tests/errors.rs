@@ -414,7 +414,13 @@ fn distributions_must_be_over_known_values_and_sum_to_one() {
             "{\"none\": 0.5, \"far\": 0.5}",
             "{\"none\": 0.5, \"none\": 0.5}"
         )),
-        one(31, 64, "location `b`: `reveal`: `none` is listed twice")
+        // A key given twice is refused when the file is parsed, with both positions.
+        one(
+            31,
+            64,
+            "`reveal` gives the key \"none\" twice (first at domain.ron:31:51); a map holds \
+             one value per key, so one of them would be lost"
+        )
     );
     assert_eq!(
         problems(&with(
@@ -469,7 +475,12 @@ fn traffic_tables_need_one_row_per_in_view_value() {
             "            \"near\": {\"close\": 1.0},\n",
             "            \"near\": {\"close\": 1.0},\n            \"near\": {\"near\": 1.0},\n"
         )),
-        one(22, 13, "`oncoming.moves`: the row of `near` is given twice")
+        one(
+            22,
+            13,
+            "`moves` gives the key \"near\" twice (first at domain.ron:21:13); a map holds one \
+             value per key, so one of them would be lost"
+        )
     );
     assert_eq!(
         problems(&with(

@@ -7,6 +7,7 @@
 //! rows, the same letter in the legend and in the task) is told apart.
 
 use std::cell::OnceCell;
+use std::collections::BTreeMap;
 
 use cas_domain::{FileError, SourceFile};
 
@@ -31,11 +32,52 @@ struct Token {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct At(usize);
 
-/// The tokens of one source file.
+/// The tokens of one source file, with an index per kind, so every lookup is a binary search
+/// (a map with a problem in each of its rows is located in linear time).
 pub(crate) struct Locator<'a> {
     file: &'a SourceFile,
     /// Lexed on first use: a file without problems is never lexed.
-    tokens: OnceCell<Vec<Token>>,
+    tokens: OnceCell<Tokens>,
+}
+
+/// The tokens in file order and, per kind, the ascending indices of those of that kind.
+struct Tokens {
+    all: Vec<Token>,
+    strs: Vec<usize>,
+    str_by_text: BTreeMap<String, Vec<usize>>,
+    fields: BTreeMap<String, Vec<usize>>,
+    brackets: Vec<usize>,
+}
+
+impl Tokens {
+    fn new(all: Vec<Token>) -> Tokens {
+        let mut t = Tokens {
+            all: Vec::new(),
+            strs: Vec::new(),
+            str_by_text: BTreeMap::new(),
+            fields: BTreeMap::new(),
+            brackets: Vec::new(),
+        };
+        for (i, token) in all.iter().enumerate() {
+            match &token.kind {
+                Kind::Str(s) => {
+                    t.strs.push(i);
+                    t.str_by_text.entry(s.clone()).or_default().push(i);
+                }
+                Kind::Field(f) => t.fields.entry(f.clone()).or_default().push(i),
+                Kind::OpenBracket => t.brackets.push(i),
+            }
+        }
+        t.all = all;
+        t
+    }
+}
+
+/// The `n`-th (0-based) of the ascending token indices `list` after `from`.
+fn nth_after(list: &[usize], from: Option<At>, n: usize) -> Option<At> {
+    let start = from.map_or(0, |At(i)| i + 1);
+    let k = list.partition_point(|&t| t < start);
+    list.get(k.checked_add(n)?).map(|&i| At(i))
 }
 
 impl<'a> Locator<'a> {
@@ -46,44 +88,47 @@ impl<'a> Locator<'a> {
         }
     }
 
-    fn tokens(&self) -> &[Token] {
-        self.tokens.get_or_init(|| lex(self.file.text()))
+    fn tokens(&self) -> &Tokens {
+        self.tokens
+            .get_or_init(|| Tokens::new(lex(self.file.text())))
     }
 
     /// The first field `name` at or after `from` (the whole file if `None`).
     pub(crate) fn field(&self, from: Option<At>, name: &str) -> Option<At> {
-        self.nth_after(from, 0, |k| matches!(k, Kind::Field(f) if f == name))
+        self.nth_field(from, name, 0)
     }
 
     /// The `n`-th (0-based) field `name` after `from`.
     pub(crate) fn nth_field(&self, from: Option<At>, name: &str, n: usize) -> Option<At> {
-        self.nth_after(from, n, |k| matches!(k, Kind::Field(f) if f == name))
+        nth_after(self.tokens().fields.get(name)?, from, n)
     }
 
     /// The `n`-th (0-based) string literal after `from`.
     pub(crate) fn nth_str(&self, from: Option<At>, n: usize) -> Option<At> {
-        self.nth_after(from, n, |k| matches!(k, Kind::Str(_)))
+        nth_after(&self.tokens().strs, from, n)
     }
 
     /// The first string literal with contents `text` after `from`.
     pub(crate) fn str_eq(&self, from: Option<At>, text: &str) -> Option<At> {
-        self.nth_after(from, 0, |k| matches!(k, Kind::Str(s) if s == text))
+        nth_after(self.tokens().str_by_text.get(text)?, from, 0)
     }
 
     /// The `n`-th (0-based) `[` after `from`.
     pub(crate) fn nth_bracket(&self, from: Option<At>, n: usize) -> Option<At> {
-        self.nth_after(from, n, |k| *k == Kind::OpenBracket)
+        nth_after(&self.tokens().brackets, from, n)
     }
 
-    fn nth_after(&self, from: Option<At>, n: usize, pred: impl Fn(&Kind) -> bool) -> Option<At> {
-        let start = from.map_or(0, |At(i)| i + 1);
-        self.tokens()
-            .iter()
-            .enumerate()
-            .skip(start)
-            .filter(|(_, t)| pred(&t.kind))
-            .nth(n)
-            .map(|(i, _)| At(i))
+    /// The (line, column) of `at`, `shift` characters to the right.
+    pub(crate) fn pos_shifted(&self, at: Option<At>, shift: usize) -> Option<(usize, usize)> {
+        at.map(|At(i)| {
+            let t = &self.tokens().all[i];
+            (t.line, t.column + shift)
+        })
+    }
+
+    /// The (line, column) of `at`.
+    pub(crate) fn pos(&self, at: Option<At>) -> Option<(usize, usize)> {
+        self.pos_shifted(at, 0)
     }
 
     /// An error at `at` (or about the whole file if `None`).
@@ -101,8 +146,8 @@ impl<'a> Locator<'a> {
         match at {
             Some(At(i)) => FileError {
                 file: self.file.name().to_string(),
-                line: self.tokens()[i].line,
-                column: self.tokens()[i].column + shift,
+                line: self.tokens().all[i].line,
+                column: self.tokens().all[i].column + shift,
                 message: message.into(),
             },
             None => self.file.error(message),

@@ -36,7 +36,8 @@ pub(crate) enum Symbol {
     Room,
 }
 
-/// The legend, in file order; a symbol defined twice is a parse error.
+/// The legend, in file order (a symbol defined twice is refused by `SourceFile::parse`, as every
+/// map key given twice is).
 #[derive(Debug)]
 pub(crate) struct Legend(pub(crate) Vec<(String, Symbol)>);
 
@@ -50,14 +51,8 @@ impl<'de> Deserialize<'de> for Legend {
             }
             fn visit_map<M: MapAccess<'de>>(self, mut map: M) -> Result<Legend, M::Error> {
                 let mut entries: Vec<(String, Symbol)> = Vec::new();
-                while let Some(key) = map.next_key::<String>()? {
-                    if entries.iter().any(|(k, _)| *k == key) {
-                        return Err(de::Error::custom(format!(
-                            "map symbol `{key}` is defined twice in the legend"
-                        )));
-                    }
-                    let value = map.next_value::<Symbol>()?;
-                    entries.push((key, value));
+                while let Some(entry) = map.next_entry::<String, Symbol>()? {
+                    entries.push(entry);
                 }
                 Ok(Legend(entries))
             }

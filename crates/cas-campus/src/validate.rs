@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use cas_domain::{FileError, SourceFile};
+use cas_domain::{FileError, Problems, SourceFile};
 
 use crate::locate::Locator;
 use crate::schema::{DomainFile, InapplicableSpec, Symbol, VisibilitySpec};
@@ -45,9 +45,6 @@ pub(crate) struct World {
     pub(crate) task: (String, String),
 }
 
-/// Reports at most this many problems (then one line saying how many more).
-const MAX_REPORTED: usize = 100;
-
 /// Size limits (the public ones are [`crate::MAX_CELLS`] and [`crate::MAX_STATES`]; tests use
 /// small ones).
 #[derive(Clone, Copy, Debug)]
@@ -63,9 +60,9 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
         cells: max_cells,
         states: max_states,
     } = limits;
-    let raw: DomainFile = file.parse().map_err(|e| vec![e])?;
+    let raw: DomainFile = file.parse_all()?;
     let loc = Locator::new(file);
-    let mut errs: Vec<FileError> = Vec::new();
+    let mut errs = Problems::new();
     let map_at = || loc.field(None, "map");
 
     // Size first: nothing below should allocate per cell for an absurd map.
@@ -103,8 +100,13 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
     }
     let ragged: Vec<usize> = (0..n_rows).filter(|&i| widths[i] != n_cols).collect();
     for &i in &ragged {
+        let row_at = loc.nth_str(map_at(), i);
+        if loc.pos(row_at).is_some_and(|pos| errs.beyond_cap(pos)) {
+            errs.count(1);
+            continue;
+        }
         errs.push(loc.error(
-            loc.nth_str(map_at(), i),
+            row_at,
             format!(
                 "map row {i} has {} cells, but row 0 has {n_cols}: every row must have the same length",
                 widths[i]
@@ -191,7 +193,14 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
                 Some(Symbol::Blocked) => Cell::Blocked,
                 Some(Symbol::Free) => Cell::Free,
                 Some(Symbol::Room) => {
-                    if let Some(&(r0, c0)) = room_at.get(sym) {
+                    if room_at.contains_key(sym)
+                        && loc
+                            .pos_shifted(loc.nth_str(map_at(), i), 1 + offset)
+                            .is_some_and(|pos| errs.beyond_cap(pos))
+                    {
+                        errs.count(1);
+                        Cell::Free
+                    } else if let Some(&(r0, c0)) = room_at.get(sym) {
                         errs.push(loc.error_shifted(
                             loc.nth_str(map_at(), i),
                             1 + offset,
@@ -225,10 +234,20 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
             }
         }
     }
+    let mut unknown: Vec<_> = unknown.into_iter().collect();
+    unknown.sort_by_key(|&(_, (i, _, offset, _))| (i, offset));
     for (sym, (i, j, offset, count)) in &unknown {
+        let row_at = loc.nth_str(map_at(), *i);
+        if loc
+            .pos_shifted(row_at, 1 + offset)
+            .is_some_and(|pos| errs.beyond_cap(pos))
+        {
+            errs.count(1);
+            continue;
+        }
         let more = and_more(*count);
         errs.push(loc.error_shifted(
-            loc.nth_str(map_at(), *i),
+            row_at,
             1 + offset,
             format!(
                 "unknown map symbol `{sym}` at row {i}, column {j}{more}; the legend defines: {}",
@@ -238,8 +257,11 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
     }
     if !ragged.is_empty() {
         // Without a rectangle, positions mean nothing: stop here.
-        return Err(finish(errs));
+        return Err(errs.into_sorted());
     }
+    let cell_pos = |r: usize, c: usize| {
+        loc.pos_shifted(loc.nth_str(map_at(), r), 1 + cell_offset[r * n_cols + c])
+    };
     let cell_error = |r: usize, c: usize, message: String| {
         loc.error_shifted(
             loc.nth_str(map_at(), r),
@@ -257,7 +279,9 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
             }
             let open = neighbours(r, c, n_rows, n_cols)
                 .any(|(a, b)| cells[a * n_cols + b] != Cell::Blocked);
-            if !open {
+            if !open && cell_pos(r, c).is_some_and(|pos| errs.beyond_cap(pos)) {
+                errs.count(1);
+            } else if !open {
                 let what = match cell {
                     Cell::Room(k) => format!("room `{}`", rooms[k as usize].name),
                     Cell::Door(_) => "door".to_string(),
@@ -328,7 +352,9 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
         crosswalk_names.push(&spec.name);
     }
     for (x, &(r, c)) in crosswalk_cells.iter().enumerate() {
-        if crosswalk_spec[x].is_none() {
+        if crosswalk_spec[x].is_none() && cell_pos(r, c).is_some_and(|pos| errs.beyond_cap(pos)) {
+            errs.count(1);
+        } else if crosswalk_spec[x].is_none() {
             errs.push(cell_error(
                 r,
                 c,
@@ -503,7 +529,7 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
     }
 
     if !errs.is_empty() {
-        return Err(finish(errs));
+        return Err(errs.into_sorted());
     }
 
     let region_of = |r: usize, c: usize| region_names[region[r * n_cols + c] as usize].clone();
@@ -637,21 +663,4 @@ pub(crate) fn neighbours(
             let b = c.checked_add_signed(dc)?;
             (a < n_rows && b < n_cols).then_some((a, b))
         })
-}
-
-/// Sorts by position (unlocated last) and caps the count.
-fn finish(mut errs: Vec<FileError>) -> Vec<FileError> {
-    errs.sort_by_key(|e| (e.line == 0, e.line, e.column));
-    if errs.len() > MAX_REPORTED {
-        let more = errs.len() - MAX_REPORTED;
-        let file = errs[0].file.clone();
-        errs.truncate(MAX_REPORTED);
-        errs.push(FileError {
-            file,
-            line: 0,
-            column: 0,
-            message: format!("… and {more} more problems"),
-        });
-    }
-    errs
 }

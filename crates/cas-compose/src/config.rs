@@ -60,7 +60,7 @@ impl CasConfig {
     /// schema error (alone: parsing stops there), a negative or non-finite weight, an unknown
     /// start level.
     pub fn load(src: &SourceFile, levels: &Levels) -> Result<CasConfig, Vec<FileError>> {
-        let file: CasFile = src.parse().map_err(|e| vec![e])?;
+        let file: CasFile = src.parse_all()?;
         let mut errors = Vec::new();
         let w = &file.weights;
         for (name, value) in [

@@ -17,4 +17,4 @@ mod source;
 pub use cas_ssp::{ActionId, Ssp, StateId, Successor};
 pub use model::{DomainBuilder, DomainError, DomainModel, FeatureSchema};
 pub use pattern::{ActionFilter, CompiledPattern, Pattern, PatternError};
-pub use source::{FileError, MAX_REPORTED, SourceFile, in_file_order};
+pub use source::{FileError, MAX_REPORTED, Problems, SourceFile, in_file_order};

@@ -360,7 +360,9 @@ fn located(errors: Vec<FileError>) -> impl Iterator<Item = Problem> {
 }
 
 fn load_domain(src: &SourceFile) -> Result<Domain, Vec<Problem>> {
-    let probe: KindProbe = src.parse().map_err(|e| vec![Problem::File(e)])?;
+    let probe: KindProbe = src
+        .parse_all()
+        .map_err(|e| e.into_iter().map(Problem::File).collect::<Vec<_>>())?;
     match (probe.map.0, probe.locations.0) {
         (true, false) => Campus::from_sources(src).map(Domain::Campus).map_err(|e| {
             let located = e.file_errors();

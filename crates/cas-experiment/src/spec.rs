@@ -371,7 +371,7 @@ impl LoadedSpec {
     /// # Errors
     /// [`SpecError::Invalid`], every problem located.
     pub fn parse(src: &SourceFile, origin: SpecOrigin) -> Result<LoadedSpec, SpecError> {
-        let spec: ExperimentSpec = src.parse().map_err(|e| SpecError::Invalid(vec![e]))?;
+        let spec: ExperimentSpec = src.parse_all().map_err(SpecError::Invalid)?;
         let problems = spec.problems(src);
         if !problems.is_empty() {
             return Err(SpecError::Invalid(problems));

@@ -51,7 +51,7 @@ enum TransitionFile {
 /// AV's "the human completes the pass safely"). It returns the outcomes of one (s, a) row.
 pub type DomainTakeover<'a> = &'a dyn Fn(StateId, ActionId) -> Vec<(StateId, f64)>;
 
-/// A RON map kept as a list, so a level given twice is noticed.
+/// A RON map kept as a list, in file order (so each entry is located after the previous one).
 #[derive(Default)]
 struct CostMap(Vec<(String, f64)>);
 
@@ -100,10 +100,7 @@ fn signal_costs(
             ));
             continue;
         };
-        if costs.iter().any(|(s, _)| *s == signal) {
-            errors.push(at(1, format!("signal `{name}` is given twice")));
-            continue;
-        }
+        // A signal given twice was refused when the file was parsed (a map key twice).
         if !(value.is_finite() && *value >= 0.0) {
             let e = FeedbackError::SignalCost {
                 signal: name.clone(),
@@ -221,7 +218,7 @@ impl FeedbackConfig {
         levels: &Levels,
         takeover: Option<DomainTakeover<'_>>,
     ) -> Result<FeedbackConfig, Vec<FileError>> {
-        let file: FeedbackFile = src.parse().map_err(|e| vec![e])?;
+        let file: FeedbackFile = src.parse_all()?;
         let mut errors = Vec::new();
         let human_cost = human_cost(src, levels, &file.human_cost, &mut errors)
             .and_then(|rho| signal_costs(src, rho, &file.signal_cost.0, &mut errors));
@@ -325,11 +322,8 @@ fn human_cost(
                 };
                 errors.push(error(format!("human_cost: {e}")));
             }
-            Some(l) => {
-                if costs[l.index()].replace(*value).is_some() {
-                    errors.push(error(format!("human_cost: level `{name}` is given twice")));
-                }
-            }
+            // A level given twice was refused when the file was parsed (a map key twice).
+            Some(l) => costs[l.index()] = Some(*value),
         }
         if !(value.is_finite() && *value >= 0.0) {
             let e = FeedbackError::HumanCost {

@@ -2,10 +2,12 @@
 
 use std::collections::BTreeMap;
 
-use cas_autonomy::rules::{FirstMatch, anchor, level_set, locate_after, pattern_errors};
+use cas_autonomy::rules::{
+    FirstMatch, anchor, level_set, locate_after, pattern_errors, resolve_levels,
+};
 use cas_autonomy::{AutonomyProfile, Level, LevelSet, Levels, Mode, RowIndex};
 use cas_domain::{
-    ActionFilter, ActionId, DomainModel, FileError, Pattern, SourceFile, StateId, in_file_order,
+    ActionFilter, ActionId, DomainModel, FileError, Pattern, Problems, SourceFile, StateId,
 };
 use serde::Deserialize;
 
@@ -132,8 +134,8 @@ impl HumanTruth {
         dm: &DomainModel,
         levels: &Levels,
     ) -> Result<HumanTruth, Vec<FileError>> {
-        let file: HumanFile = src.parse().map_err(|e| vec![e])?;
-        let mut errors = Vec::new();
+        let file: HumanFile = src.parse_all()?;
+        let mut errors = Problems::new();
         if !(0.0..=1.0).contains(&file.epsilon) {
             errors.push(src.error_at(
                 "epsilon",
@@ -143,28 +145,35 @@ impl HumanTruth {
         }
         let mut rules = Vec::with_capacity(file.rules.len());
         for (k, rule) in file.rules.into_iter().enumerate() {
-            // Located only on a problem: searching for the k-th `when` is a scan of the file.
+            // Located only on a problem: the k-th `when` is found once for all rules.
             let from = || anchor(src, "when", k);
             let context = format!("rule {}", k + 1);
             let compiled = Pattern {
                 when: rule.when,
                 actions: rule.actions,
             }
-            .compile_all(dm)
-            .map_err(|e| errors.extend(pattern_errors(src, from(), &context, &e)))
-            .ok();
-            let allow = level_set(
-                src,
-                || from().and_then(|pos| locate_after(src, pos, "allow")),
-                &format!("{context}: allow"),
-                levels,
-                &rule.allow,
-            )
-            .map_err(|e| errors.extend(e))
-            .ok();
-            if let (Some(compiled), Some(allow)) = (compiled, allow) {
-                let approve = rule.approve;
-                rules.push((compiled, Judgement { approve, allow }));
+            .compile_all(dm);
+            let allow = resolve_levels(levels, &rule.allow);
+            match (compiled, allow) {
+                (Ok(compiled), Ok(allow)) => {
+                    let approve = rule.approve;
+                    rules.push((compiled, Judgement { approve, allow }));
+                }
+                (compiled, allow) if from().is_some_and(|pos| errors.beyond_cap(pos)) => {
+                    errors.count(compiled.err().map_or(0, |e| e.len()));
+                    errors.count(allow.err().unwrap_or(0));
+                }
+                (compiled, allow) => {
+                    if let Err(e) = compiled {
+                        errors.extend(pattern_errors(src, from(), &context, &e));
+                    }
+                    if allow.is_err() {
+                        let at = || from().and_then(|pos| locate_after(src, pos, "allow"));
+                        let context = format!("{context}: allow");
+                        let e = level_set(src, at, &context, levels, &rule.allow);
+                        errors.extend(e.err().into_iter().flatten());
+                    }
+                }
             }
         }
         let default_allow = level_set(
@@ -184,7 +193,7 @@ impl HumanTruth {
                 approve: file.default.approve,
                 allow,
             },
-            _ => return Err(in_file_order(errors)),
+            _ => return Err(errors.into_sorted()),
         };
         let rules = FirstMatch::new(rules, default);
         let mut which = Vec::with_capacity(dm.n_rows());

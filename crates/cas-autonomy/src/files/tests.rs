@@ -250,3 +250,88 @@ kappa.ron:5:76: rule 2: allow: unknown level `maybe` (known: none, verified, sup
 kappa.ron:5:85: rule 2: allow: unknown level `maybe` (known: none, verified, supervised, unsupervised)"
     );
 }
+
+/// Found by an attack with 412 unseen bad inputs (issue 16): a `when` naming a feature twice
+/// kept only the last one (a map), so a rule silently lost a condition.
+#[test]
+fn a_feature_named_twice_in_a_rule_is_refused_with_both_positions() {
+    let text = KAPPA.replace(
+        "{\"obstacle\": [\"door\"]}",
+        "{\"obstacle\": [\"door\"], \"region\": [\"b1\"], \"obstacle\": [\"crosswalk\"]}",
+    );
+    assert_eq!(
+        kappa_err(&text),
+        "kappa.ron:5:57: `when` gives the key \"obstacle\" twice (first at kappa.ron:5:17); a map \
+         holds one value per key, so one of them would be lost"
+    );
+}
+
+/// Locating a problem in every one of many rules was quadratic (each anchor rescanned the file):
+/// 1000 bad rules must give exactly the first 100 problems, each at its own rule's line, and a
+/// count of the rest (not a timing test: the cost is measured in docs/reliability.md).
+#[test]
+fn a_thousand_bad_rules_are_located_in_order_and_capped() {
+    let n = 1000;
+    let rule = "        (when: {\"colour\": [\"red\"]}, actions: Any, allow: [\"autopilot\"]),\n";
+    let text = format!(
+        "(\n    default: [\"unsupervised\"],\n    rules: [\n{}    ],\n)",
+        rule.repeat(n)
+    );
+    let errors = KappaRules::load(
+        &SourceFile::new("kappa.ron", text),
+        &campus(),
+        &Levels::paper(),
+    )
+    .unwrap_err();
+    assert_eq!(errors.len(), cas_domain::MAX_REPORTED + 1);
+    for (k, pair) in errors[..cas_domain::MAX_REPORTED].chunks(2).enumerate() {
+        let line = 4 + k;
+        assert_eq!(
+            pair[0].to_string(),
+            format!(
+                "kappa.ron:{line}:17: rule {}: unknown feature `colour` (known: obstacle, region, \
+                 visibility)",
+                k + 1
+            )
+        );
+        assert_eq!((pair[1].line, pair[1].column), (line, 59));
+        assert!(
+            pair[1].message.contains("unknown level `autopilot`"),
+            "{}",
+            pair[1]
+        );
+    }
+    assert_eq!(
+        errors[cas_domain::MAX_REPORTED].to_string(),
+        format!(
+            "kappa.ron:?: … and {} more problems",
+            2 * n - cas_domain::MAX_REPORTED
+        )
+    );
+}
+
+/// Each repetition of a level name is located after the previous one (was a rescan per
+/// occurrence per name: 200 duplicates took 16 s).
+#[test]
+fn many_repeated_level_names_are_each_located() {
+    let entries: String = (0..200)
+        .map(|_| "        (name: \"none\", mode: Manual),\n")
+        .collect();
+    let text = format!(
+        "(\n    levels: [\n{entries}    ],\n    adjacency: Ordered,\n    switch_cost: 0.0,\n)"
+    );
+    let errors = LevelsConfig::load(&SourceFile::new("levels.ron", text)).unwrap_err();
+    // Too many levels (at `levels`), then each repetition at its own line, capped.
+    assert_eq!(
+        errors[0].message,
+        "200 levels are declared, at most 16 are supported"
+    );
+    for (k, e) in errors[1..cas_domain::MAX_REPORTED].iter().enumerate() {
+        assert_eq!((e.line, e.column), (4 + k, 16), "{e}");
+        assert_eq!(e.message, "level name `none` is declared twice");
+    }
+    assert_eq!(
+        errors[cas_domain::MAX_REPORTED].message,
+        format!("… and {} more problems", 200 - cas_domain::MAX_REPORTED)
+    );
+}

@@ -191,29 +191,20 @@ fn duplicate_room_letter_names_both_cells() {
 }
 
 #[test]
-fn duplicate_legend_symbol_is_rejected() {
+fn duplicate_legend_symbol_is_rejected_with_both_positions() {
     let text = edit(
         "        \".\": Free,",
         "        \".\": Free,\n        \"a\": Free,",
     );
     let err = load_err(&text);
-    let e = &err.file_errors()[0];
-    assert_eq!(err.file_errors().len(), 1);
-    assert!(
-        e.message
-            .contains("map symbol `a` is defined twice in the legend"),
-        "{err}"
-    );
-    // ron reports it at the second definition's key or value.
-    let second = text
-        .lines()
-        .position(|l| l.contains("\"a\": Room"))
-        .unwrap()
-        + 1;
-    assert!(
-        err.to_string()
-            .starts_with(&format!("domain.ron:{second}:")),
-        "{err} (expected line {second})"
+    let (l1, c1) = pos_of(&text, "\"a\": Free");
+    let (l2, c2) = pos_of(&text, "\"a\": Room");
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "domain.ron:{l2}:{c2}: `legend` gives the key \"a\" twice (first at \
+             domain.ron:{l1}:{c1}); a map holds one value per key, so one of them would be lost"
+        )
     );
 }
 
@@ -530,6 +521,77 @@ fn empty_and_absurd_maps_are_rejected_before_any_work() {
         "the map is 10 rows × 1000001 columns (as row 0), more than the limit of 10000000 cells",
     );
     // The limit on the total of ragged rows is tested in the unit tests with a small limit.
+}
+
+/// The bundled file with its map replaced by `rows`, one string per line.
+fn with_rows(rows: &[String]) -> String {
+    let start = bundled::DOMAIN.find("    map: [").unwrap();
+    let end = start + bundled::DOMAIN[start..].find("    ],").unwrap() + "    ],".len();
+    let rows: String = rows.iter().map(|r| format!("        \"{r}\",\n")).collect();
+    format!(
+        "{}    map: [\n{rows}    ],{}",
+        &bundled::DOMAIN[..start],
+        &bundled::DOMAIN[end..]
+    )
+}
+
+/// Locating a problem in each of many map rows was quadratic (each row's position was found by
+/// a scan from the start): 1000 ragged rows give the first 100 in order, each at its own row's
+/// line, and a count of the rest (a correctness test: docs/reliability.md has the timing).
+#[test]
+fn a_thousand_ragged_rows_are_located_in_order_and_capped() {
+    let mut rows = vec![". . .".to_string()];
+    rows.extend((1..=1000).map(|_| ". .".to_string()));
+    let text = with_rows(&rows);
+    let first = line_of(&text, "map: [") + 1;
+    let errors = load_err(&text).file_errors().to_vec();
+    assert_eq!(errors.len(), 101);
+    for (k, e) in errors[..100].iter().enumerate() {
+        assert_eq!((e.line, e.column), (first + 1 + k, 9), "{e}");
+        assert_eq!(
+            e.message,
+            format!(
+                "map row {} has 2 cells, but row 0 has 3: every row must have the same length",
+                k + 1
+            )
+        );
+    }
+    assert_eq!(
+        errors[100].to_string(),
+        "domain.ron:?: … and 900 more problems"
+    );
+}
+
+/// The same for cells walled in, found per cell in map order.
+#[test]
+fn a_thousand_walled_in_cells_are_located_in_order_and_capped() {
+    let rows: Vec<String> = (0..1000)
+        .map(|r| if r % 2 == 0 { "X X X" } else { "X . X" }.to_string())
+        .collect();
+    let text = with_rows(&rows);
+    let first = line_of(&text, "map: [") + 1;
+    let errors = load_err(&text).file_errors().to_vec();
+    assert_eq!(errors.len(), 101);
+    for (k, e) in errors[..100].iter().enumerate() {
+        let row = 2 * k + 1;
+        assert_eq!((e.line, e.column), (first + row, 12), "{e}");
+        assert_eq!(
+            e.message,
+            format!(
+                "free cell at row {row}, column 1 is walled in: none of its four neighbours is \
+                 walkable"
+            )
+        );
+    }
+    // 500 walled-in cells; the regions and the task of the bundled file do not fit this map.
+    assert!(errors[100].message.starts_with("… and "), "{}", errors[100]);
+    let more: usize = errors[100].message["… and ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(more >= 400, "{}", errors[100]);
 }
 
 #[test]

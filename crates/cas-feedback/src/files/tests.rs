@@ -85,7 +85,8 @@ fn feedback_file_errors_name_file_and_line() {
     );
     assert_eq!(
         err(&FEEDBACK.replace("\"supervised\": 1.0", "\"supervised\": 1.0, \"none\": 3.0")),
-        "feedback.ron:2:68: human_cost: level `none` is given twice"
+        "feedback.ron:2:68: `human_cost` gives the key \"none\" twice (first at \
+         feedback.ron:2:18); a map holds one value per key, so one of them would be lost"
     );
     assert_eq!(
         err(&FEEDBACK.replace("\"region\"]", "\"colour\"]")),
@@ -120,7 +121,7 @@ fn feedback_file_errors_name_file_and_line() {
 #[test]
 fn feedback_file_reports_every_problem_at_once() {
     let text = r#"(
-    human_cost: {"none": -1.0, "manual": 3.0, "none": 2.0, "verified": NaN},
+    human_cost: {"none": -1.0, "manual": 3.0, "verified": NaN},
     estimator: Counts(key: ["colour", "visibility", "obstacle", "obstacle"], prior: -1.0),
     human_transition: DomainTakeover,
 )"#;
@@ -129,8 +130,7 @@ fn feedback_file_reports_every_problem_at_once() {
         "feedback.ron:2:5: human_cost gives no cost for levels `supervised`, `unsupervised` (every level needs one)
 feedback.ron:2:18: human cost of level `none` must be finite and non-negative, got -1
 feedback.ron:2:32: human_cost: unknown level `manual` (known: none, verified, supervised, unsupervised)
-feedback.ron:2:47: human_cost: level `none` is given twice
-feedback.ron:2:60: human cost of level `verified` must be finite and non-negative, got NaN
+feedback.ron:2:47: human cost of level `verified` must be finite and non-negative, got NaN
 feedback.ron:3:29: estimator: unknown feature `colour` (known: obstacle, region, visibility)
 feedback.ron:3:39: estimator: feature `visibility` is hidden from the agent (only the human sees it)
 feedback.ron:3:65: estimator: feature `obstacle` is listed twice
@@ -194,7 +194,8 @@ fn signal_costs_are_optional_named_and_checked() {
     );
     assert_eq!(
         err(&with(r#"{"override": 3.0, "override": 1.0}"#)),
-        "feedback.ron:3:36: signal_cost: signal `override` is given twice"
+        "feedback.ron:3:36: `signal_cost` gives the key \"override\" twice (first at \
+         feedback.ron:3:19); a map holds one value per key, so one of them would be lost"
     );
     assert_eq!(
         err(&with(r#"{"override": -3.0}"#)),
