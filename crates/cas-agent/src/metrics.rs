@@ -69,10 +69,9 @@ impl Competence {
         })?;
         let mut cfg = solver.clone();
         cfg.envelope = cas_solver::Envelope::All;
-        let solution = solve(&model, &cfg).map_err(|source| AgentError::Solve {
-            context: context.to_string(),
-            source,
-        })?;
+        let solution = solve(&model, &cfg)
+            .map_err(|source| AgentError::solve(context.to_string(), source))
+            .and_then(|s| AgentError::check_finite(|| context.to_string(), s))?;
         let bound = if solution.precision_bound.is_finite() {
             solution.precision_bound
         } else {

@@ -202,10 +202,9 @@ impl Planner {
             policy: hint.map(|w| w.policy.as_slice()),
         };
         let started = Instant::now();
-        let solution = solve_warm(model, cfg, &warm).map_err(|source| AgentError::Solve {
-            context: context.to_string(),
-            source,
-        })?;
+        let solution = solve_warm(model, cfg, &warm)
+            .map_err(|source| AgentError::solve(context.to_string(), source))
+            .and_then(|s| AgentError::check_finite(|| context.to_string(), s))?;
         let seconds = started.elapsed().as_secs_f64();
         match hit {
             Some(k) => {
@@ -249,9 +248,8 @@ pub(crate) fn replan(
         policy: Some(policy),
     };
     let started = Instant::now();
-    let solution = solve_warm(&model, cfg, &warm).map_err(|source| AgentError::Solve {
-        context: context(),
-        source,
-    })?;
+    let solution = solve_warm(&model, cfg, &warm)
+        .map_err(|source| AgentError::solve(context(), source))
+        .and_then(|s| AgentError::check_finite(&context, s))?;
     Ok((solution, started.elapsed().as_secs_f64()))
 }

@@ -161,13 +161,18 @@ pub fn corridor(n: usize) -> Fixture {
 /// [`corridor`] with the goals at the indices `goals` (the last state must be one of them, so
 /// every state reaches a goal).
 pub fn corridor_with_goals(n: usize, goals: &[usize]) -> Fixture {
+    corridor_costing(n, goals, 1.0)
+}
+
+/// [`corridor_with_goals`] where every step costs `cost`.
+pub fn corridor_costing(n: usize, goals: &[usize], cost: f64) -> Fixture {
     let mut b = DomainBuilder::new("corridor", ["go", "open"], schema());
     let floor = [("kind", "floor"), ("color", "none")];
     let states: Vec<StateId> = (0..n)
         .map(|i| b.add_state(format!("c{i}"), floor).unwrap())
         .collect();
     for w in states.windows(2) {
-        b.add_action(w[0], "go", 1.0, [(w[1], 1.0)]).unwrap();
+        b.add_action(w[0], "go", cost, [(w[1], 1.0)]).unwrap();
     }
     let dm = b
         .build(states[0], goals.iter().map(|&k| states[k]))

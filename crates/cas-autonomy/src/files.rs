@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 
 use cas_domain::{
     ActionFilter, ActionId, DomainModel, FileError, Pattern, Problems, SourceFile, StateId,
-    in_file_order,
+    cost_too_large, in_file_order,
 };
 use serde::Deserialize;
 
@@ -186,6 +186,8 @@ impl LevelsConfig {
                     file.switch_cost
                 ),
             ));
+        } else if let Some(message) = cost_too_large("switch_cost", file.switch_cost) {
+            errors.push(src.error_at("switch_cost", 0, message));
         }
         let levels = match adjacency {
             Some(adjacency) if errors.is_empty() => Levels::new(

@@ -3,7 +3,7 @@
 use std::fmt;
 use std::marker::PhantomData;
 
-use cas_domain::{FileError, SourceFile};
+use cas_domain::{FileError, SourceFile, cost_too_large};
 use serde::Deserialize;
 use serde::de::{Deserializer, MapAccess, Visitor};
 
@@ -422,6 +422,8 @@ fn validate(pr: &mut Problems, f: DomainFile) -> Option<Spec> {
                 &["costs", field],
                 format!("`costs.{field}` is {cost}, expected a finite non-negative cost"),
             );
+        } else if let Some(message) = cost_too_large(&format!("`costs.{field}`"), cost) {
+            pr.at(&["costs", field], message);
         }
     }
 

@@ -225,6 +225,15 @@ fn costs_must_be_finite_and_non_negative() {
             "`costs.crash` is inf, expected a finite non-negative cost"
         )
     );
+    assert_eq!(
+        problems(&with("crash: 100.0", "crash: 1e200")),
+        one(
+            3,
+            24,
+            "`costs.crash` is 1e200, more than the largest accepted cost 1e100: larger costs \
+             can overflow the sums of costs the solver computes"
+        )
+    );
 }
 
 #[test]

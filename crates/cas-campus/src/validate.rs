@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use cas_domain::{FileError, Problems, SourceFile};
+use cas_domain::{FileError, Problems, SourceFile, cost_too_large};
 
 use crate::locate::Locator;
 use crate::schema::{DomainFile, InapplicableSpec, Symbol, VisibilitySpec};
@@ -510,6 +510,8 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
                 loc.field(costs_at(), name),
                 format!("cost `{name}` is {value}, expected a finite non-negative number"),
             ));
+        } else if let Some(message) = cost_too_large(&format!("cost `{name}`"), value) {
+            errs.push(loc.error(loc.field(costs_at(), name), message));
         }
     }
 

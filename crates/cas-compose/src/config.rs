@@ -2,7 +2,7 @@
 
 use cas_autonomy::rules::{error_after, quoted};
 use cas_autonomy::{Level, Levels, UnknownLevel};
-use cas_domain::{FileError, SourceFile, in_file_order};
+use cas_domain::{FileError, SourceFile, cost_too_large, in_file_order};
 use serde::Deserialize;
 
 /// C̄ = w_C·C + w_μ·μ + w_ρ·ρ: the weights of the weighted-sum aggregation g.
@@ -75,6 +75,8 @@ impl CasConfig {
                     name,
                     format!("weight `{name}` must be finite and non-negative, got {value}"),
                 ));
+            } else if let Some(message) = cost_too_large(&format!("weight `{name}`"), value) {
+                errors.push(error_after(src, src.locate("weights", 0), name, message));
             }
         }
         let start_level = levels.level(&file.start_level);
@@ -171,6 +173,11 @@ cas.ron:4:18: start_level: unknown level `autopilot` (known: none, verified, sup
         assert_eq!(
             err(&CAS.replace("human: 1.0", "human: -1.0")),
             "cas.ron:2:43: weight `human` must be finite and non-negative, got -1"
+        );
+        assert_eq!(
+            err(&CAS.replace("domain: 1.0", "domain: 1e101")),
+            "cas.ron:2:15: weight `domain` is 1e101, more than the largest accepted cost 1e100: \
+             larger costs can overflow the sums of costs the solver computes"
         );
         assert!(err(&CAS.replace("HumanTakesOver", "Takeover")).starts_with("cas.ron:3:"));
         assert!(err(&CAS.replace("autonomy", "mu")).starts_with("cas.ron:2:"));

@@ -4,7 +4,9 @@ use std::fmt;
 
 use cas_autonomy::rules::{error_after, just_after, locate_after, quoted};
 use cas_autonomy::{Levels, UnknownLevel};
-use cas_domain::{ActionId, DomainModel, FileError, SourceFile, StateId, in_file_order};
+use cas_domain::{
+    ActionId, DomainModel, FileError, SourceFile, StateId, cost_too_large, in_file_order,
+};
 use serde::Deserialize;
 use serde::de::{Deserializer, MapAccess, Visitor};
 
@@ -107,6 +109,10 @@ fn signal_costs(
                 value: *value,
             };
             errors.push(at(0, e.to_string()));
+            continue;
+        }
+        if let Some(message) = cost_too_large(&format!("the cost of signal `{name}`"), *value) {
+            errors.push(at(0, message));
             continue;
         }
         costs.push((signal, *value));
@@ -331,6 +337,10 @@ fn human_cost(
                 value: *value,
             };
             errors.push(error(e.to_string()));
+        } else if let Some(message) =
+            cost_too_large(&format!("the human cost of level `{name}`"), *value)
+        {
+            errors.push(error(format!("human_cost: {message}")));
         }
     }
     let missing: Vec<String> = levels

@@ -335,3 +335,12 @@ fn many_repeated_level_names_are_each_located() {
         format!("… and {} more problems", 200 - cas_domain::MAX_REPORTED)
     );
 }
+
+#[test]
+fn a_switch_cost_too_large_to_sum_is_refused() {
+    assert_eq!(
+        levels_err(&LEVELS.replace("0.25", "1e300")),
+        "levels.ron:9:5: switch_cost is 1e300, more than the largest accepted cost 1e100: larger \
+         costs can overflow the sums of costs the solver computes"
+    );
+}

@@ -595,6 +595,17 @@ fn a_thousand_walled_in_cells_are_located_in_order_and_capped() {
 }
 
 #[test]
+fn a_cost_too_large_to_sum_is_refused_at_its_entry() {
+    let text = edit("move: 1.0", "move: 1e308");
+    assert_one(
+        &load_err(&text),
+        line_of(&text, "costs: ("),
+        "cost `move` is 1e308, more than the largest accepted cost 1e100: larger costs can \
+         overflow the sums of costs the solver computes",
+    );
+}
+
+#[test]
 fn all_problems_are_reported_at_once_in_file_order() {
     let text = edit(ROW_4, &ROW_4.replacen('M', "Q", 1))
         .replacen("wait: 1.0)", "wait: -1.0)", 1)

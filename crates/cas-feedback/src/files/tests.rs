@@ -89,6 +89,12 @@ fn feedback_file_errors_name_file_and_line() {
          feedback.ron:2:18); a map holds one value per key, so one of them would be lost"
     );
     assert_eq!(
+        err(&FEEDBACK.replace("\"none\": 10.0", "\"none\": 1e101")),
+        "feedback.ron:2:18: human_cost: the human cost of level `none` is 1e101, more than the \
+         largest accepted cost 1e100: larger costs can overflow the sums of costs the solver \
+         computes"
+    );
+    assert_eq!(
         err(&FEEDBACK.replace("\"region\"]", "\"colour\"]")),
         "feedback.ron:3:41: estimator: unknown feature `colour` (known: obstacle, region, visibility)"
     );
@@ -196,6 +202,12 @@ fn signal_costs_are_optional_named_and_checked() {
         err(&with(r#"{"override": 3.0, "override": 1.0}"#)),
         "feedback.ron:3:36: `signal_cost` gives the key \"override\" twice (first at \
          feedback.ron:3:19); a map holds one value per key, so one of them would be lost"
+    );
+    assert_eq!(
+        err(&with(r#"{"override": 2e100}"#)),
+        "feedback.ron:3:19: signal_cost: the cost of signal `override` is 2e100, more than the \
+         largest accepted cost 1e100: larger costs can overflow the sums of costs the solver \
+         computes"
     );
     assert_eq!(
         err(&with(r#"{"override": -3.0}"#)),
