@@ -299,6 +299,79 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
         }
     }
 
+    // Every walkable cell must reach every room: a random task may join any two rooms, and
+    // the competence χ is solved over every state, so a pocket no path joins to the rest
+    // would fail a run later (with state numbers). The walkable cells fall into components
+    // (4-neighbours, both ways: a door can be opened and passed, a crosswalk crossed, from
+    // either side); every component but the one of the task's start room (of the first room,
+    // if the start is not a room) is reported once, at its first room or else its first cell.
+    // A walled-in cell is its own component and was reported above.
+    let component = components(&cells, n_rows, n_cols);
+    let start_room = rooms.iter().find(|r| r.name == raw.task.start);
+    if let Some(home) = start_room.or(rooms.first()) {
+        let cell_of = |(r, c): (usize, usize)| r * n_cols + c;
+        let home_component = component[cell_of(home.cell)];
+        let home_text = format!(
+            "room `{}` at row {}, column {}{}",
+            home.name,
+            home.cell.0,
+            home.cell.1,
+            if start_room.is_some() {
+                " (the task's start)"
+            } else {
+                ""
+            }
+        );
+        // Per other component: its first cell, its size, its rooms (in map order).
+        let mut sealed: BTreeMap<u32, (usize, usize, Vec<&Room>)> = BTreeMap::new();
+        for (k, &id) in component.iter().enumerate() {
+            if id != u32::MAX && id != home_component {
+                sealed.entry(id).or_insert((k, 0, Vec::new())).1 += 1;
+            }
+        }
+        for room in &rooms {
+            if let Some(group) = sealed.get_mut(&component[cell_of(room.cell)]) {
+                group.2.push(room);
+            }
+        }
+        for (first, size, group_rooms) in sealed.values() {
+            let walled_in = *size == 1
+                && !neighbours(first / n_cols, first % n_cols, n_rows, n_cols)
+                    .any(|(a, b)| cells[a * n_cols + b] != Cell::Blocked);
+            if walled_in {
+                continue;
+            }
+            let (r, c) = group_rooms
+                .first()
+                .map_or((first / n_cols, first % n_cols), |room| room.cell);
+            if cell_pos(r, c).is_some_and(|pos| errs.beyond_cap(pos)) {
+                errs.count(1);
+                continue;
+            }
+            let what = match group_rooms.as_slice() {
+                [] => format!("the pocket of {size} walkable cells at row {r}, column {c}"),
+                [room] => format!("room `{}` at row {r}, column {c}", room.name),
+                [room, rest @ ..] => format!(
+                    "room `{}` at row {r}, column {c} (and {} sealed off with it: {})",
+                    room.name,
+                    if rest.len() == 1 { "room" } else { "rooms" },
+                    rest.iter()
+                        .map(|r| format!("`{}`", r.name))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            errs.push(cell_error(
+                r,
+                c,
+                format!(
+                    "{what} cannot reach {home_text}: no walkable path joins them, and every \
+                     walkable cell must reach every room"
+                ),
+            ));
+        }
+    }
+
     // Crosswalk attributes.
     let crosswalks_at = || loc.field(None, "crosswalks");
     let mut crosswalk_spec: Vec<Option<usize>> = vec![None; crosswalk_cells.len()];
@@ -649,6 +722,32 @@ pub(crate) fn tokens_with_offsets(row: &str) -> impl Iterator<Item = (usize, &st
         rest = tail;
         Some((at, tok))
     })
+}
+
+/// The connected component of every walkable cell (4-neighbours), numbered from 0 in map order
+/// (row-major by each component's first cell); `u32::MAX` for a blocked cell.
+fn components(cells: &[Cell], n_rows: usize, n_cols: usize) -> Vec<u32> {
+    let mut component = vec![u32::MAX; cells.len()];
+    let mut next = 0u32;
+    let mut stack = Vec::new();
+    for k in 0..cells.len() {
+        if cells[k] == Cell::Blocked || component[k] != u32::MAX {
+            continue;
+        }
+        component[k] = next;
+        stack.push(k);
+        while let Some(j) = stack.pop() {
+            for (a, b) in neighbours(j / n_cols, j % n_cols, n_rows, n_cols) {
+                let i = a * n_cols + b;
+                if cells[i] != Cell::Blocked && component[i] == u32::MAX {
+                    component[i] = next;
+                    stack.push(i);
+                }
+            }
+        }
+        next += 1;
+    }
+    component
 }
 
 /// The in-bounds 4-neighbours of (r, c).

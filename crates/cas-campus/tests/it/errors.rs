@@ -459,34 +459,72 @@ fn split_campus() -> String {
 }
 
 #[test]
-fn unreachable_goal_is_reported_at_the_task() {
+fn rooms_sealed_off_are_reported_at_load_with_the_cell_and_room() {
+    // North and south cut apart: the southern rooms cannot reach `d`, the task's start. One
+    // problem for the whole southern part, at its first room in map order.
     let text = split_campus();
-    let (line, col) = pos_of(&text, "\"s\")");
     let err = load_err(&text);
-    assert_one(
-        &err,
-        line,
-        "the goal room `s` cannot be reached from the start room `d`",
+    let errors = err.file_errors();
+    assert_eq!(errors.len(), 1, "{err}");
+    let (line, col) = (row_line(&text, 21), 52);
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "domain.ron:{line}:{col}: room `o` at row 21, column 21 (and rooms sealed off with \
+             it: `p`, `z`, `v`, `w`, `y`, `t`, `u`, `q`, `r`, `s`) cannot reach room `d` at row \
+             6, column 6 (the task's start): no walkable path joins them, and every walkable \
+             cell must reach every room"
+        )
+    );
+    // With the start in the south, the northern part is the one reported.
+    let south = text.replace("start: \"d\"", "start: \"s\"");
+    let err = load_err(&south);
+    let e = &err.file_errors()[0];
+    assert!(
+        e.message
+            .starts_with("room `f` at row 2, column 4 (and rooms "),
+        "{e}"
     );
     assert!(
-        err.to_string()
-            .starts_with(&format!("domain.ron:{line}:{col}:")),
-        "{err}"
+        e.message
+            .contains("cannot reach room `s` at row 31, column 19 (the task's start)"),
+        "{e}"
     );
 }
 
+/// `text` with map row `row`'s cells `cols` set to `X`.
+fn wall(text: &str, row: usize, cols: &[usize]) -> String {
+    let line = text.lines().nth(row_line(text, row) - 1).unwrap();
+    let open = line.find('"').unwrap();
+    let close = open + 1 + line[open + 1..].find('"').unwrap();
+    let mut cells: Vec<&str> = line[open + 1..close].split(' ').collect();
+    for &c in cols {
+        cells[c] = "X";
+    }
+    let new = format!("{}{}{}", &line[..=open], cells.join(" "), &line[close..]);
+    text.replacen(line, &new, 1)
+}
+
 #[test]
-fn unreachable_pairs_and_tasks_are_reported_by_name() {
-    let text = split_campus().replace("goal: \"s\"", "goal: \"a\"");
-    let campus = Campus::from_sources(&SourceFile::new("domain.ron", text)).unwrap();
-    let pairs = campus.unreachable_pairs();
-    // 14 northern rooms (a–n) × 11 southern ones, both ways.
-    assert_eq!(pairs.len(), 2 * 14 * 11);
-    assert!(pairs.contains(&("d".to_string(), "s".to_string())));
-    assert!(pairs.contains(&("s".to_string(), "d".to_string())));
-    let err = campus.domain_model("d", "s").unwrap_err();
-    assert!(matches!(err, CampusError::Task { .. }));
-    assert!(err.to_string().starts_with("task `d` → `s`: "), "{err}");
+fn a_walkable_pocket_without_rooms_is_reported_at_its_first_cell() {
+    // A ring of walls in the open south: rows 18–19, columns 14–16 are cut off.
+    let mut text = bundled::DOMAIN.to_string();
+    for (row, cols) in [
+        (17, &[13, 14, 15, 16, 17][..]),
+        (18, &[13, 17]),
+        (19, &[13, 17]),
+        (20, &[13, 14, 15, 16, 17]),
+    ] {
+        text = wall(&text, row, cols);
+    }
+    let err = load_err(&text);
+    assert_one(
+        &err,
+        row_line(&text, 18),
+        "the pocket of 6 walkable cells at row 18, column 14 cannot reach room `d` at row 6, \
+         column 6 (the task's start): no walkable path joins them, and every walkable cell must \
+         reach every room",
+    );
 }
 
 #[test]
