@@ -42,8 +42,10 @@ pub const ACTIONS: [&str; 7] = ["south", "west", "north", "east", "cross", "open
 pub const MAX_CELLS: usize = 10_000_000;
 
 /// The largest domain model accepted, in states (a door cell has 8, a crosswalk cell 4 per
-/// traffic level).
-pub const MAX_STATES: usize = 100_000_000;
+/// traffic level). Loading a domain directory takes about 1.6 KB per state (the model, κ₀, the
+/// simulated human's truth; docs/reliability.md), so the limit keeps a load near 3 GB; a run
+/// needs more per trial and is estimated before it starts (`cas_experiment::limits`).
+pub const MAX_STATES: usize = 2_000_000;
 
 /// A compass heading: the direction of a move, and of the move that entered a door or
 /// crosswalk state.

@@ -42,6 +42,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         for t in &agg.missing {
             println!("missing trial {}: {}", t.index, t.reason);
         }
+        let more = agg.missing_count - agg.missing.len() as u64;
+        if more > 0 {
+            println!("… and {more} more missing trials");
+        }
     }
     Ok(())
 }

@@ -69,6 +69,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for t in &report.aggregate.missing {
         println!("missing trial {}: {}", t.index, t.reason);
     }
+    let more = report.aggregate.missing_count - report.aggregate.missing.len() as u64;
+    if more > 0 {
+        println!("… and {more} more missing trials");
+    }
     for path in &report.plots.written {
         println!("wrote {}", path.display());
     }

@@ -244,3 +244,28 @@ fn operate_on_garbage() {
         "{stderr}"
     );
 }
+
+/// `--trials 1000000000` allocated gigabytes before the first trial and aborted (issue 16):
+/// now it is refused at once, and nothing is written.
+#[test]
+fn absurd_budgets_are_refused_before_anything_is_allocated_or_written() {
+    let t = garbage();
+    let e = fails_cleanly(
+        t.path(),
+        &[
+            "experiment",
+            "campus-single",
+            "--trials",
+            "1000000000",
+            "--out",
+            "r",
+        ],
+    );
+    assert!(
+        e.contains(
+            "after the command-line overrides: trials is 1000000000, more than the limit of 100000"
+        ),
+        "{e}"
+    );
+    assert!(!t.path().join("r").exists());
+}

@@ -17,6 +17,7 @@
 
 pub mod bundle;
 pub mod inspect;
+pub mod limits;
 mod progress;
 pub mod run;
 pub mod rundir;

@@ -206,6 +206,9 @@ pub enum RunError {
     /// `--variant` of a spec without that variant.
     #[error("{0}")]
     Variant(String),
+    /// The run would need more memory than the system has ([`crate::limits`]).
+    #[error("{0}")]
+    Memory(String),
     /// Several trials failed; every failure, in trial order.
     #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
     Trials(Vec<RunError>),
@@ -1010,6 +1013,16 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         }
         None => None,
     };
+    // Refused before anything is written when the run cannot fit in memory.
+    let in_flight = match options.mode {
+        RunMode::OnlyTrial(_) => 1,
+        _ => options.threads.unwrap_or_else(rayon::current_num_threads),
+    }
+    .clamp(1, spec.trials.max(1) as usize);
+    let cas_states = (bundle.base_model().n_states() * bundle.levels().len()) as u64;
+    let estimate = crate::limits::memory_estimate(&spec, cas_states, in_flight as u64);
+    crate::limits::check_memory(&estimate, crate::limits::available_memory())
+        .map_err(RunError::Memory)?;
     let run_dir = out.unwrap_or_else(|| default_out(&spec.name, started));
     let wanted = config_text(&spec);
     let config_path = run_dir.join("config.ron");

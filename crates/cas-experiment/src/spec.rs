@@ -35,6 +35,18 @@ pub const BUILTIN: [(&str, &str); 4] = [
     ),
 ];
 
+/// At most this many trials: each writes a directory of five files and a line of the manifest,
+/// and the runner lists them before the first one starts.
+pub const MAX_TRIALS: u32 = 100_000;
+/// At most this many episodes per trial: a trial keeps one level-optimality verdict per CAS
+/// state and episode until it ends (see [`crate::run::memory_estimate`]).
+pub const MAX_EPISODES: u32 = 1_000_000;
+/// At most this many steps per episode: an episode's log keeps every step.
+pub const MAX_STEPS: u32 = 1_000_000;
+/// At most this many (trial, episode) pairs: aggregation reads every row of every trial
+/// into memory (about 200 bytes per pair).
+pub const MAX_TRIAL_EPISODES: u64 = 10_000_000;
+
 /// The bundled spec called `name`, if there is one.
 pub fn builtin(name: &str) -> Option<&'static str> {
     BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
@@ -495,25 +507,37 @@ impl ExperimentSpec {
             "domain",
             "domain must name a directory".into(),
         );
-        check(
-            self.trials >= 1,
-            "trials",
-            "trials must be at least 1".into(),
-        );
-        check(
-            self.episodes >= 1,
-            "episodes",
-            "episodes must be at least 1".into(),
-        );
-        check(
-            self.max_steps >= 1,
-            "max_steps",
-            "max_steps must be at least 1".into(),
-        );
+        for (field, value, max) in [
+            ("trials", self.trials, MAX_TRIALS),
+            ("episodes", self.episodes, MAX_EPISODES),
+            ("max_steps", self.max_steps, MAX_STEPS),
+        ] {
+            check(value >= 1, field, format!("{field} must be at least 1"));
+            check(
+                value <= max,
+                field,
+                format!("{field} is {value}, more than the limit of {max}"),
+            );
+        }
         check(
             self.quick.trials >= 1 && self.quick.episodes >= 1,
             "quick",
             "quick: trials and episodes must be at least 1".into(),
+        );
+        check(
+            self.quick.trials <= MAX_TRIALS && self.quick.episodes <= MAX_EPISODES,
+            "quick",
+            format!("quick: at most {MAX_TRIALS} trials and {MAX_EPISODES} episodes"),
+        );
+        let cells = u64::from(self.trials) * u64::from(self.episodes);
+        check(
+            cells <= MAX_TRIAL_EPISODES,
+            "episodes",
+            format!(
+                "{} trials × {} episodes is {cells} trial-episodes, more than the limit of \
+                 {MAX_TRIAL_EPISODES} (aggregation holds every one in memory)",
+                self.trials, self.episodes
+            ),
         );
         check(
             self.solver.precision.is_finite() && self.solver.precision > 0.0,
@@ -854,6 +878,44 @@ mod tests {
         let zero = err(text.replace("trials: 10", "trials: 0"));
         assert!(zero.contains("trials must be at least 1"), "{zero}");
         assert!(zero.starts_with("x.ron:"), "{zero}");
+    }
+
+    /// `trials: 10^9` allocated gigabytes before the first trial (issue 16): every count that
+    /// sizes the run is bounded, and refused at its field.
+    #[test]
+    fn budgets_beyond_the_limits_are_refused() {
+        let text = builtin("campus-single").unwrap();
+        let err = |t: String| match LoadedSpec::parse(
+            &SourceFile::new("x.ron", t),
+            SpecOrigin::File("x.ron".into()),
+        ) {
+            Err(SpecError::Invalid(es)) => es
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("\n"),
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            err(text.replace("trials: 10,", "trials: 1000000000,")),
+            "x.ron:16:5: trials is 1000000000, more than the limit of 100000
+x.ron:19:5: 1000000000 trials × 151 episodes is 151000000000 trial-episodes, more than the \
+             limit of 10000000 (aggregation holds every one in memory)"
+        );
+        assert_eq!(
+            err(text.replace("episodes: 151,", "episodes: 4000000000,")),
+            "x.ron:19:5: episodes is 4000000000, more than the limit of 1000000
+x.ron:19:5: 10 trials × 4000000000 episodes is 40000000000 trial-episodes, more than the \
+             limit of 10000000 (aggregation holds every one in memory)"
+        );
+        assert_eq!(
+            err(text.replace("max_steps: 2000,", "max_steps: 2000000,")),
+            "x.ron:21:5: max_steps is 2000000, more than the limit of 1000000"
+        );
+        assert_eq!(
+            err(text.replace("quick: (trials: 2,", "quick: (trials: 200000,")),
+            "x.ron:32:5: quick: at most 100000 trials and 1000000 episodes"
+        );
     }
 
     #[test]

@@ -32,8 +32,8 @@ pub use fsio::{write_atomic, write_atomic_with};
 pub use metrics::{
     EpisodeStat, LevelStat, METRICS_DIR, METRICS_FILES, Metrics, SignalStat, SubsetStat,
 };
-pub use plot::{PLOTS_DIR, PlotOutput, cell_levels, plot};
-pub use read::{MissingReason, MissingTrial};
+pub use plot::{MAX_MAP_CELLS, MAX_MAP_SIDE, PLOTS_DIR, PlotOutput, cell_levels, plot};
+pub use read::{MAX_MISSING_LISTED, MissingReason, MissingTrial};
 pub use rows::{
     ActionsPerLevelRow, DONE_FILE, EpisodeRow, FeedbackRow, LevelOptimalityRow, PolicyRow,
     SCHEMA_VERSION, Signal, Subset, TRIAL_FILES, trial_dir_name,
@@ -94,9 +94,10 @@ pub struct PolicyInfo {
     pub first_episode: u32,
     /// The last episode.
     pub last_episode: u32,
-    /// `(rows, cols)` of the grid (the largest `row` + 1 and `col` + 1), or `None` when the rows
-    /// have no coordinates (a non-grid domain).
-    pub grid: Option<(u32, u32)>,
+    /// `(rows, cols)` of the grid (the largest `row` + 1 and `col` + 1, in u64 so the largest
+    /// index a row can hold does not wrap), or `None` when the rows have no coordinates (a
+    /// non-grid domain). A grid larger than [`MAX_MAP_SIDE`] or [`MAX_MAP_CELLS`] is not drawn.
+    pub grid: Option<(u64, u64)>,
 }
 
 /// A run directory's completed trials, read, checked and aggregated.
@@ -106,8 +107,11 @@ pub struct Aggregate {
     pub run_dir: PathBuf,
     /// The completed trials, ascending.
     pub trials: Vec<TrialSummary>,
-    /// Trial indices that are not counted, ascending.
+    /// Trial indices that are not counted, ascending: the first
+    /// [`MAX_MISSING_LISTED`](read::MAX_MISSING_LISTED).
     pub missing: Vec<MissingTrial>,
+    /// How many trial indices are not counted in all (`missing` lists the first ones).
+    pub missing_count: u64,
     /// The level names, in level order.
     pub levels: Vec<String>,
     /// The aggregated metrics.
@@ -160,6 +164,7 @@ impl Aggregate {
                 })
                 .collect(),
             missing: discovery.missing,
+            missing_count: discovery.missing_count,
             trial_actions: trials
                 .iter()
                 .map(|t| TrialActions {

@@ -397,12 +397,34 @@ impl Figure for LevelOptimality<'_> {
     }
 }
 
-/// The grid size `(rows, cols)` of policy rows with coordinates (largest index + 1); `None` when
-/// the rows have no coordinates or there are none.
-pub(crate) fn grid_size(rows: &[PolicyRow]) -> Option<(u32, u32)> {
+/// The grid size `(rows, cols)` of policy rows with coordinates (largest index + 1, in u64: a
+/// row index of u32::MAX does not wrap to an empty grid); `None` when the rows have no
+/// coordinates or there are none.
+pub(crate) fn grid_size(rows: &[PolicyRow]) -> Option<(u64, u64)> {
     let r = rows.iter().filter_map(|p| p.row).max()?;
     let c = rows.iter().filter_map(|p| p.col).max()?;
-    Some((r + 1, c + 1))
+    Some((u64::from(r) + 1, u64::from(c) + 1))
+}
+
+/// A policy map is drawn for a grid of at most this many rows and columns …
+pub const MAX_MAP_SIDE: u64 = 2000;
+/// … and at most this many cells: with cells of at least 4 pixels the image then stays below
+/// 8000 × 8000 pixels and its bitmap below 50 MB, whatever `policy.csv` says.
+pub const MAX_MAP_CELLS: u64 = 1_000_000;
+
+/// `(rows, cols)` as u32 if a policy map of that grid is drawn ([`MAX_MAP_SIDE`],
+/// [`MAX_MAP_CELLS`]).
+pub(crate) fn drawable(rows: u64, cols: u64) -> Option<(u32, u32)> {
+    let fits = rows <= MAX_MAP_SIDE && cols <= MAX_MAP_SIDE && rows * cols <= MAX_MAP_CELLS;
+    fits.then_some((rows as u32, cols as u32))
+}
+
+/// Why the policy maps of a `rows × cols` grid are not drawn.
+pub(crate) fn too_large(trial: u32, rows: u64, cols: u64) -> String {
+    format!(
+        "trial {trial}'s policy.csv spans a {rows} × {cols} grid, more than a policy map draws \
+         (at most {MAX_MAP_SIDE} rows, {MAX_MAP_SIDE} columns and {MAX_MAP_CELLS} cells)"
+    )
 }
 
 /// The level index shown in each cell of an `rows × cols` grid for `episode`'s policy rows:
@@ -416,7 +438,9 @@ pub fn cell_levels(
     rows: u32,
     cols: u32,
 ) -> Vec<Vec<Option<usize>>> {
-    let mut counts = vec![vec![vec![0usize; levels.len()]; cols as usize]; rows as usize];
+    let (n_rows, n_cols, n_levels) = (rows as usize, cols as usize, levels.len());
+    // One flat table of counts, cell-major: no allocation per cell.
+    let mut counts = vec![0usize; n_rows * n_cols * n_levels];
     for p in policy.iter().filter(|p| p.episode == episode) {
         let (Some(r), Some(c)) = (p.row, p.col) else {
             continue;
@@ -425,24 +449,21 @@ pub fn cell_levels(
             continue;
         };
         if r < rows && c < cols {
-            counts[r as usize][c as usize][l] += 1;
+            counts[(r as usize * n_cols + c as usize) * n_levels + l] += 1;
         }
     }
-    counts
-        .into_iter()
-        .map(|row| {
-            row.into_iter()
-                .map(|cell| {
-                    let best = cell.iter().copied().max().unwrap_or(0);
-                    // `position` finds the first (lowest) level with the top count.
-                    (best > 0).then(|| {
-                        cell.iter()
-                            .position(|&n| n == best)
-                            .expect("`best` is the maximum of `cell`, so it occurs in it")
-                    })
-                })
-                .collect()
+    let cell = |k: usize| {
+        let cell = &counts[k * n_levels..(k + 1) * n_levels];
+        let best = cell.iter().copied().max().unwrap_or(0);
+        // `position` finds the first (lowest) level with the top count.
+        (best > 0).then(|| {
+            cell.iter()
+                .position(|&n| n == best)
+                .expect("`best` is the maximum of `cell`, so it occurs in it")
         })
+    };
+    (0..n_rows)
+        .map(|r| (0..n_cols).map(|c| cell(r * n_cols + c)).collect())
         .collect()
 }
 
@@ -629,8 +650,15 @@ pub fn plot(run_dir: &Path) -> Result<PlotOutput, ReportError> {
     let levels = metrics.levels();
     let (trial, policy) = first_policy(run_dir, &levels)?;
     let stems = ["policy_first", "policy_last"];
-    match grid_size(&policy) {
-        Some((rows, cols)) => {
+    match grid_size(&policy).map(|(r, c)| (r, c, drawable(r, c))) {
+        Some((rows, cols, None)) => {
+            remove_stale_maps(&dir, stems)?;
+            out.skipped.push(format!(
+                "policy_first, policy_last: {}",
+                too_large(trial, rows, cols)
+            ));
+        }
+        Some((_, _, Some((rows, cols)))) => {
             let first = policy.iter().map(|p| p.episode).min().unwrap_or(0);
             let last = policy.iter().map(|p| p.episode).max().unwrap_or(0);
             let cell = (720 / cols.max(1)).min(560 / rows.max(1)).clamp(4, 40);
@@ -645,20 +673,26 @@ pub fn plot(run_dir: &Path) -> Result<PlotOutput, ReportError> {
             }
         }
         None => {
-            for stem in stems {
-                for ext in ["svg", "png"] {
-                    let stale = dir.join(format!("{stem}.{ext}"));
-                    if stale.exists() {
-                        fs::remove_file(&stale).map_err(|e| ReportError::io(&stale, e))?;
-                    }
-                }
-            }
+            remove_stale_maps(&dir, stems)?;
             out.skipped.push(format!(
                 "policy_first, policy_last: trial {trial}'s policy.csv has no row/col (not a grid domain)"
             ));
         }
     }
     Ok(out)
+}
+
+/// Removes policy maps an earlier run drew, when they are not drawn now.
+fn remove_stale_maps(dir: &Path, stems: [&str; 2]) -> Result<(), ReportError> {
+    for stem in stems {
+        for ext in ["svg", "png"] {
+            let stale = dir.join(format!("{stem}.{ext}"));
+            if stale.exists() {
+                fs::remove_file(&stale).map_err(|e| ReportError::io(&stale, e))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -42,10 +42,16 @@ pub struct MissingTrial {
     pub reason: MissingReason,
 }
 
-/// The completed trials (index and directory, ascending) and the missing ones.
+/// At most this many missing trials are listed (the rest are counted): a stray
+/// `trials/trial-4000000000/` must not make a list of four billion.
+pub const MAX_MISSING_LISTED: usize = 100;
+
+/// The completed trials (index and directory, ascending) and the missing ones (the first
+/// [`MAX_MISSING_LISTED`], and how many in all).
 pub(crate) struct Discovery {
     pub complete: Vec<(u32, PathBuf)>,
     pub missing: Vec<MissingTrial>,
+    pub missing_count: u64,
 }
 
 /// Lists `run_dir/trials/`. A trial is complete when `trials/trial-K/done.json` exists; indices
@@ -92,15 +98,21 @@ pub(crate) fn discover(run_dir: &Path, expected: Option<u32>) -> Result<Discover
             }
         }
     }
+    // In u64: the largest index seen may be u32::MAX, and then the range ends past it.
     let seen_max = complete
         .keys()
         .chain(not_done.iter())
         .chain(partial.keys())
         .max()
-        .map(|m| m + 1);
-    let upper = expected.or(seen_max).unwrap_or(0);
+        .map(|&m| u64::from(m) + 1);
+    let upper = expected.map(u64::from).or(seen_max).unwrap_or(0);
+    let complete_below = complete.keys().filter(|&&k| u64::from(k) < upper).count();
+    let missing_count = upper - complete_below as u64;
     let mut missing = Vec::new();
-    for index in 0..upper {
+    for index in (0..upper).filter_map(|k| u32::try_from(k).ok()) {
+        if missing.len() == MAX_MISSING_LISTED {
+            break;
+        }
         if complete.contains_key(&index) {
             continue;
         }
@@ -121,6 +133,7 @@ pub(crate) fn discover(run_dir: &Path, expected: Option<u32>) -> Result<Discover
     Ok(Discovery {
         complete: complete.into_iter().collect(),
         missing,
+        missing_count,
     })
 }
 

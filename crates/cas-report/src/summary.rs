@@ -225,7 +225,17 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
             .iter()
             .map(|t| format!("{} ({})", t.index, t.reason))
             .collect();
-        let _ = writeln!(s, "Missing trials (not counted): {}.", list.join(", "));
+        let more = aggregate.missing_count - aggregate.missing.len() as u64;
+        let more = if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            s,
+            "Missing trials (not counted): {}{more}.",
+            list.join(", ")
+        );
     }
     let _ = writeln!(
         s,
@@ -407,6 +417,13 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
     let p = &aggregate.policy;
     let _ = writeln!(s, "\n## Policy maps\n");
     match p.grid {
+        Some((rows, cols)) if crate::plot::drawable(rows, cols).is_none() => {
+            let _ = writeln!(
+                s,
+                "Skipped: {}, so no policy map is drawn.",
+                crate::plot::too_large(p.trial, rows, cols)
+            );
+        }
         Some((rows, cols)) => {
             let _ = writeln!(
                 s,

@@ -733,6 +733,55 @@ fn policy_maps_are_skipped_without_coordinates() {
     );
 }
 
+/// A policy row of 60000 made `cas plot` abort allocating the image, and one of 4294967295
+/// wrapped `row + 1` to an empty grid ("the 0 × 0 grid", exit 0): both are now too large to
+/// draw, said so in the plot notes and the summary.
+#[test]
+fn policy_maps_of_absurd_grids_are_skipped_not_allocated() {
+    for (row, rows) in [("60000", "60001"), ("4294967295", "4294967296")] {
+        let (_tmp, run) = synthetic_run(true);
+        let path = run.join("trials/trial-000/policy.csv");
+        let text = read(&path);
+        let second = text.lines().nth(1).unwrap().to_string();
+        let mut fields: Vec<&str> = second.split(',').collect();
+        fields[3] = row;
+        fs::write(&path, text.replacen(&second, &fields.join(","), 1)).unwrap();
+        aggregate(&run).unwrap();
+        let out = plot(&run).unwrap();
+        let why = format!(
+            "trial 0's policy.csv spans a {rows} × 4 grid, more than a policy map draws (at most \
+             2000 rows, 2000 columns and 1000000 cells)"
+        );
+        assert_eq!(out.skipped, [format!("policy_first, policy_last: {why}")]);
+        assert!(!run.join("plots/policy_first.png").exists());
+        let text = summarize(&run, &PaperReference::none("x")).unwrap();
+        assert!(
+            text.contains(&format!("Skipped: {why}, so no policy map is drawn.")),
+            "{text}"
+        );
+    }
+}
+
+/// A stray `trials/trial-4000000000/` listed four billion missing trials (and u32::MAX + 1
+/// wrapped): the list is capped and the rest counted.
+#[test]
+fn a_stray_huge_trial_index_lists_a_capped_count_of_missing_trials() {
+    for index in [4_000_000_000u64, u64::from(u32::MAX)] {
+        let (_tmp, run) = synthetic_run(true);
+        fs::create_dir(run.join(format!("trials/trial-{index}"))).unwrap();
+        let agg = aggregate(&run).unwrap();
+        assert_eq!(agg.missing.len(), cas_report::MAX_MISSING_LISTED);
+        assert_eq!(agg.missing[0].index, 3);
+        assert_eq!(agg.missing_count, index + 1 - 3);
+        let text = summarize(&run, &PaperReference::none("x")).unwrap();
+        let more = index + 1 - 3 - cas_report::MAX_MISSING_LISTED as u64;
+        assert!(
+            text.contains(&format!("102 (no directory) and {more} more.")),
+            "{text}"
+        );
+    }
+}
+
 #[test]
 fn plot_needs_metrics() {
     let (_tmp, run) = synthetic_run(true);

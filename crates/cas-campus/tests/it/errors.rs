@@ -632,6 +632,23 @@ fn a_thousand_walled_in_cells_are_located_in_order_and_capped() {
     assert!(more >= 400, "{}", errors[100]);
 }
 
+/// A 3000 × 3000 map under the limit on cells aborted while building its model (about 1.6 KB
+/// per state): the state count is checked before anything per state is built.
+#[test]
+fn a_map_with_too_many_states_is_refused_before_its_model_is_built() {
+    let row = vec!["."; 1500].join(" ");
+    let text = with_rows(&vec![row; 1500]);
+    let err = load_err(&text);
+    assert!(
+        err.file_errors().iter().any(|e| e.message
+            == format!(
+                "the model would have 2250000 states, more than the limit of {}",
+                cas_campus::MAX_STATES
+            )),
+        "{err}"
+    );
+}
+
 #[test]
 fn a_cost_too_large_to_sum_is_refused_at_its_entry() {
     let text = edit("move: 1.0", "move: 1e308");
