@@ -88,6 +88,22 @@ enum Command {
 }
 
 fn solve(args: SolveArgs) -> anyhow::Result<()> {
+    let explicit_flag = [
+        ("--labels", args.labels.is_some()),
+        ("--costs", args.costs.is_some()),
+        ("--values-out", args.values_out.is_some()),
+    ]
+    .into_iter()
+    .find_map(|(flag, given)| given.then_some(flag));
+    let tra_named = args.path.extension().is_some_and(|e| e == "tra");
+    if args.path.is_dir() && (tra_named || explicit_flag.is_some()) {
+        anyhow::bail!(
+            "{} is a directory, not an explicit model's .tra file{}; give the .tra file, or \
+             solve a domain directory without --labels, --costs and --values-out",
+            args.path.display(),
+            explicit_flag.map_or(String::new(), |f| format!(" (as {f} asks for)"))
+        );
+    }
     if !args.path.is_dir() {
         let Some(labels) = args.labels else {
             anyhow::bail!(
@@ -109,16 +125,6 @@ fn solve(args: SolveArgs) -> anyhow::Result<()> {
                 values_out: args.values_out,
                 unreachable: args.unreachable,
             },
-        );
-    }
-    for (flag, given) in [
-        ("--labels", args.labels.is_some()),
-        ("--costs", args.costs.is_some()),
-        ("--values-out", args.values_out.is_some()),
-    ] {
-        anyhow::ensure!(
-            !given,
-            "{flag} is for explicit model files, not domain directories"
         );
     }
     solve_domain::run(

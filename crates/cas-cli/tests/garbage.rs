@@ -245,6 +245,27 @@ fn operate_on_garbage() {
     );
 }
 
+/// A `.tra` path that is a directory was called a domain directory (issue 16).
+#[test]
+fn a_tra_path_that_is_a_directory_is_called_a_directory() {
+    let t = garbage();
+    fs::create_dir(t.path().join("m.tra")).unwrap();
+    let e = fails_cleanly(t.path(), &["solve", "m.tra", "--labels", "g.lab"]);
+    assert!(
+        e.contains(
+            "m.tra is a directory, not an explicit model's .tra file (as --labels asks for); \
+             give the .tra file, or solve a domain directory without --labels, --costs and \
+             --values-out"
+        ),
+        "{e}"
+    );
+    let e = fails_cleanly(t.path(), &["solve", "m.tra"]);
+    assert!(
+        e.contains("m.tra is a directory, not an explicit model's .tra file; give the .tra file"),
+        "{e}"
+    );
+}
+
 /// `--trials 1000000000` allocated gigabytes before the first trial and aborted (issue 16):
 /// now it is refused at once, and nothing is written.
 #[test]

@@ -20,7 +20,7 @@ pub enum ReportError {
         source: io::Error,
     },
     /// A file's header row is not the documented one.
-    #[error("{}: header is `{found}`, expected `{expected}`", path.display())]
+    #[error("{}:1: header is `{found}`, expected `{expected}`", path.display())]
     Header {
         /// The CSV file.
         path: PathBuf,

@@ -508,7 +508,16 @@ fn a_header_mismatch_is_an_error() {
     let path = run.join("trials/trial-000/actions_per_level.csv");
     let text = read(&path).replacen("trial,episode,level,count", "trial,episode,level,n", 1);
     fs::write(&path, text).unwrap();
-    match aggregate(&run).unwrap_err() {
+    let err = aggregate(&run).unwrap_err();
+    // The header is line 1 (docs/output-format.md).
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{}:1: header is `trial,episode,level,n`, expected `trial,episode,level,count`",
+            path.display()
+        )
+    );
+    match err {
         ReportError::Header {
             path: p,
             expected,
