@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use cas_domain::{FileError, SourceFile};
+use cas_domain::{FileError, Problems, SourceFile, cost_too_large};
 
 use crate::locate::Locator;
 use crate::schema::{DomainFile, InapplicableSpec, Symbol, VisibilitySpec};
@@ -45,9 +45,6 @@ pub(crate) struct World {
     pub(crate) task: (String, String),
 }
 
-/// Reports at most this many problems (then one line saying how many more).
-const MAX_REPORTED: usize = 100;
-
 /// Size limits (the public ones are [`crate::MAX_CELLS`] and [`crate::MAX_STATES`]; tests use
 /// small ones).
 #[derive(Clone, Copy, Debug)]
@@ -63,9 +60,9 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
         cells: max_cells,
         states: max_states,
     } = limits;
-    let raw: DomainFile = file.parse().map_err(|e| vec![e])?;
+    let raw: DomainFile = file.parse_all()?;
     let loc = Locator::new(file);
-    let mut errs: Vec<FileError> = Vec::new();
+    let mut errs = Problems::new();
     let map_at = || loc.field(None, "map");
 
     // Size first: nothing below should allocate per cell for an absurd map.
@@ -103,8 +100,13 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
     }
     let ragged: Vec<usize> = (0..n_rows).filter(|&i| widths[i] != n_cols).collect();
     for &i in &ragged {
+        let row_at = loc.nth_str(map_at(), i);
+        if loc.pos(row_at).is_some_and(|pos| errs.beyond_cap(pos)) {
+            errs.count(1);
+            continue;
+        }
         errs.push(loc.error(
-            loc.nth_str(map_at(), i),
+            row_at,
             format!(
                 "map row {i} has {} cells, but row 0 has {n_cols}: every row must have the same length",
                 widths[i]
@@ -191,7 +193,14 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
                 Some(Symbol::Blocked) => Cell::Blocked,
                 Some(Symbol::Free) => Cell::Free,
                 Some(Symbol::Room) => {
-                    if let Some(&(r0, c0)) = room_at.get(sym) {
+                    if room_at.contains_key(sym)
+                        && loc
+                            .pos_shifted(loc.nth_str(map_at(), i), 1 + offset)
+                            .is_some_and(|pos| errs.beyond_cap(pos))
+                    {
+                        errs.count(1);
+                        Cell::Free
+                    } else if let Some(&(r0, c0)) = room_at.get(sym) {
                         errs.push(loc.error_shifted(
                             loc.nth_str(map_at(), i),
                             1 + offset,
@@ -225,10 +234,20 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
             }
         }
     }
+    let mut unknown: Vec<_> = unknown.into_iter().collect();
+    unknown.sort_by_key(|&(_, (i, _, offset, _))| (i, offset));
     for (sym, (i, j, offset, count)) in &unknown {
+        let row_at = loc.nth_str(map_at(), *i);
+        if loc
+            .pos_shifted(row_at, 1 + offset)
+            .is_some_and(|pos| errs.beyond_cap(pos))
+        {
+            errs.count(1);
+            continue;
+        }
         let more = and_more(*count);
         errs.push(loc.error_shifted(
-            loc.nth_str(map_at(), *i),
+            row_at,
             1 + offset,
             format!(
                 "unknown map symbol `{sym}` at row {i}, column {j}{more}; the legend defines: {}",
@@ -238,8 +257,11 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
     }
     if !ragged.is_empty() {
         // Without a rectangle, positions mean nothing: stop here.
-        return Err(finish(errs));
+        return Err(errs.into_sorted());
     }
+    let cell_pos = |r: usize, c: usize| {
+        loc.pos_shifted(loc.nth_str(map_at(), r), 1 + cell_offset[r * n_cols + c])
+    };
     let cell_error = |r: usize, c: usize, message: String| {
         loc.error_shifted(
             loc.nth_str(map_at(), r),
@@ -257,7 +279,9 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
             }
             let open = neighbours(r, c, n_rows, n_cols)
                 .any(|(a, b)| cells[a * n_cols + b] != Cell::Blocked);
-            if !open {
+            if !open && cell_pos(r, c).is_some_and(|pos| errs.beyond_cap(pos)) {
+                errs.count(1);
+            } else if !open {
                 let what = match cell {
                     Cell::Room(k) => format!("room `{}`", rooms[k as usize].name),
                     Cell::Door(_) => "door".to_string(),
@@ -272,6 +296,79 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
                     ),
                 ));
             }
+        }
+    }
+
+    // Every walkable cell must reach every room: a random task may join any two rooms, and
+    // the competence χ is solved over every state, so a pocket no path joins to the rest
+    // would fail a run later (with state numbers). The walkable cells fall into components
+    // (4-neighbours, both ways: a door can be opened and passed, a crosswalk crossed, from
+    // either side); every component but the one of the task's start room (of the first room,
+    // if the start is not a room) is reported once, at its first room or else its first cell.
+    // A walled-in cell is its own component and was reported above.
+    let component = components(&cells, n_rows, n_cols);
+    let start_room = rooms.iter().find(|r| r.name == raw.task.start);
+    if let Some(home) = start_room.or(rooms.first()) {
+        let cell_of = |(r, c): (usize, usize)| r * n_cols + c;
+        let home_component = component[cell_of(home.cell)];
+        let home_text = format!(
+            "room `{}` at row {}, column {}{}",
+            home.name,
+            home.cell.0,
+            home.cell.1,
+            if start_room.is_some() {
+                " (the task's start)"
+            } else {
+                ""
+            }
+        );
+        // Per other component: its first cell, its size, its rooms (in map order).
+        let mut sealed: BTreeMap<u32, (usize, usize, Vec<&Room>)> = BTreeMap::new();
+        for (k, &id) in component.iter().enumerate() {
+            if id != u32::MAX && id != home_component {
+                sealed.entry(id).or_insert((k, 0, Vec::new())).1 += 1;
+            }
+        }
+        for room in &rooms {
+            if let Some(group) = sealed.get_mut(&component[cell_of(room.cell)]) {
+                group.2.push(room);
+            }
+        }
+        for (first, size, group_rooms) in sealed.values() {
+            let walled_in = *size == 1
+                && !neighbours(first / n_cols, first % n_cols, n_rows, n_cols)
+                    .any(|(a, b)| cells[a * n_cols + b] != Cell::Blocked);
+            if walled_in {
+                continue;
+            }
+            let (r, c) = group_rooms
+                .first()
+                .map_or((first / n_cols, first % n_cols), |room| room.cell);
+            if cell_pos(r, c).is_some_and(|pos| errs.beyond_cap(pos)) {
+                errs.count(1);
+                continue;
+            }
+            let what = match group_rooms.as_slice() {
+                [] => format!("the pocket of {size} walkable cells at row {r}, column {c}"),
+                [room] => format!("room `{}` at row {r}, column {c}", room.name),
+                [room, rest @ ..] => format!(
+                    "room `{}` at row {r}, column {c} (and {} sealed off with it: {})",
+                    room.name,
+                    if rest.len() == 1 { "room" } else { "rooms" },
+                    rest.iter()
+                        .map(|r| format!("`{}`", r.name))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            errs.push(cell_error(
+                r,
+                c,
+                format!(
+                    "{what} cannot reach {home_text}: no walkable path joins them, and every \
+                     walkable cell must reach every room"
+                ),
+            ));
         }
     }
 
@@ -328,7 +425,9 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
         crosswalk_names.push(&spec.name);
     }
     for (x, &(r, c)) in crosswalk_cells.iter().enumerate() {
-        if crosswalk_spec[x].is_none() {
+        if crosswalk_spec[x].is_none() && cell_pos(r, c).is_some_and(|pos| errs.beyond_cap(pos)) {
+            errs.count(1);
+        } else if crosswalk_spec[x].is_none() {
             errs.push(cell_error(
                 r,
                 c,
@@ -484,6 +583,8 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
                 loc.field(costs_at(), name),
                 format!("cost `{name}` is {value}, expected a finite non-negative number"),
             ));
+        } else if let Some(message) = cost_too_large(&format!("cost `{name}`"), value) {
+            errs.push(loc.error(loc.field(costs_at(), name), message));
         }
     }
 
@@ -503,7 +604,7 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
     }
 
     if !errs.is_empty() {
-        return Err(finish(errs));
+        return Err(errs.into_sorted());
     }
 
     let region_of = |r: usize, c: usize| region_names[region[r * n_cols + c] as usize].clone();
@@ -623,6 +724,32 @@ pub(crate) fn tokens_with_offsets(row: &str) -> impl Iterator<Item = (usize, &st
     })
 }
 
+/// The connected component of every walkable cell (4-neighbours), numbered from 0 in map order
+/// (row-major by each component's first cell); `u32::MAX` for a blocked cell.
+fn components(cells: &[Cell], n_rows: usize, n_cols: usize) -> Vec<u32> {
+    let mut component = vec![u32::MAX; cells.len()];
+    let mut next = 0u32;
+    let mut stack = Vec::new();
+    for k in 0..cells.len() {
+        if cells[k] == Cell::Blocked || component[k] != u32::MAX {
+            continue;
+        }
+        component[k] = next;
+        stack.push(k);
+        while let Some(j) = stack.pop() {
+            for (a, b) in neighbours(j / n_cols, j % n_cols, n_rows, n_cols) {
+                let i = a * n_cols + b;
+                if cells[i] != Cell::Blocked && component[i] == u32::MAX {
+                    component[i] = next;
+                    stack.push(i);
+                }
+            }
+        }
+        next += 1;
+    }
+    component
+}
+
 /// The in-bounds 4-neighbours of (r, c).
 pub(crate) fn neighbours(
     r: usize,
@@ -637,21 +764,4 @@ pub(crate) fn neighbours(
             let b = c.checked_add_signed(dc)?;
             (a < n_rows && b < n_cols).then_some((a, b))
         })
-}
-
-/// Sorts by position (unlocated last) and caps the count.
-fn finish(mut errs: Vec<FileError>) -> Vec<FileError> {
-    errs.sort_by_key(|e| (e.line == 0, e.line, e.column));
-    if errs.len() > MAX_REPORTED {
-        let more = errs.len() - MAX_REPORTED;
-        let file = errs[0].file.clone();
-        errs.truncate(MAX_REPORTED);
-        errs.push(FileError {
-            file,
-            line: 0,
-            column: 0,
-            message: format!("… and {more} more problems"),
-        });
-    }
-    errs
 }

@@ -185,11 +185,15 @@ fn a_planned_sweep_runs_one_job_per_variant_and_trial_then_resume_tabulates_it()
     ok_v(&with(&["plan", "campus-sweep"], &["--out", s(&planned)]));
     let jobs = fs::read_to_string(planned.join("jobs.txt")).unwrap();
     let variants = [
-        "paper-kappa",
+        "stationary",
+        "new-levels",
+        "all-adjacent",
+        "authors-update",
+        "no-withdrawal",
+        "human-kappa-chi",
         "authors-kappa",
         "noiseless-human",
         "noisy-human",
-        "authors-update",
     ];
     assert_eq!(jobs.lines().count(), 2 * variants.len(), "{jobs}");
     for (i, line) in jobs.lines().enumerate() {
@@ -214,7 +218,7 @@ fn a_planned_sweep_runs_one_job_per_variant_and_trial_then_resume_tabulates_it()
     // A variant of a plain spec, and a missing variant, are refused.
     let e = fails_v(&experiment(&[
         "--variant",
-        "paper-kappa",
+        "stationary",
         "--out",
         s(&tmp.path().join("x")),
     ]));
@@ -224,7 +228,7 @@ fn a_planned_sweep_runs_one_job_per_variant_and_trial_then_resume_tabulates_it()
         &["--variant", "paper", "--out", s(&tmp.path().join("y"))],
     ));
     assert!(
-        e.contains("has no sweep variant `paper` (it has: paper-kappa,"),
+        e.contains("has no sweep variant `paper` (it has: stationary,"),
         "{e}"
     );
 }

@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::bundle::{Domain, DomainBundle};
 use crate::progress::{Progress, ProgressMode};
-use crate::rundir::{self, GitInfo, RunDirError, Utc, write_atomic};
+use crate::rundir::{self, GitInfo, RunDirError, RunLock, Utc, write_atomic};
 use crate::spec::{CompetenceSpec, ExperimentSpec, LoadedSpec, SpecError, SpecOrigin, TaskSpec};
 
 /// The streams of trial K: `3K + AGENT_STREAM` etc.
@@ -206,6 +206,9 @@ pub enum RunError {
     /// `--variant` of a spec without that variant.
     #[error("{0}")]
     Variant(String),
+    /// The run would need more memory than the system has ([`crate::limits`]).
+    #[error("{0}")]
+    Memory(String),
     /// Several trials failed; every failure, in trial order.
     #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
     Trials(Vec<RunError>),
@@ -994,7 +997,9 @@ fn is_unstarted(dir: &Path) -> Result<bool, RunError> {
     for entry in fs::read_dir(dir).map_err(rundir::io(dir))? {
         let entry = entry.map_err(rundir::io(dir))?;
         let name = entry.file_name().to_string_lossy().into_owned();
-        let ours = name == "inputs" || (name.starts_with('.') && name.ends_with(".tmp"));
+        let ours = name == "inputs"
+            || rundir::is_lock_file(&name)
+            || (name.starts_with('.') && name.contains(".tmp"));
         if !ours {
             return Ok(false);
         }
@@ -1019,6 +1024,8 @@ struct Prepared {
     feedback_log: Option<(FeedbackLog, String)>,
     run_dir: PathBuf,
     started: Utc,
+    /// Held while the directory is written.
+    _lock: RunLock,
 }
 
 /// Resolves the spec, checks the mode against it, and prepares the run directory as the mode
@@ -1064,6 +1071,16 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         }
         None => None,
     };
+    // Refused before anything is written when the run cannot fit in memory.
+    let in_flight = match options.mode {
+        RunMode::OnlyTrial(_) => 1,
+        _ => options.threads.unwrap_or_else(rayon::current_num_threads),
+    }
+    .clamp(1, spec.trials.max(1) as usize);
+    let cas_states = (bundle.base_model().n_states() * bundle.levels().len()) as u64;
+    let estimate = crate::limits::memory_estimate(&spec, cas_states, in_flight as u64);
+    crate::limits::check_memory(&estimate, crate::limits::available_memory())
+        .map_err(RunError::Memory)?;
     let run_dir = out.unwrap_or_else(|| default_out(&spec.name, started));
     let wanted = config_text(&spec);
     let config_path = run_dir.join("config.ron");
@@ -1072,25 +1089,30 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
         Err(e) => return Err(rundir::io(&config_path)(e).into()),
     };
-    let fresh = match (options.mode, &existing) {
-        (RunMode::Full | RunMode::Plan, _) => {
-            rundir::prepare(&run_dir, options.force)?;
-            true
-        }
+    // Every check that can refuse the directory runs before its lock is taken, so a refused
+    // directory gains no lock file; the config is checked again under the lock.
+    let (fresh, lock) = match (options.mode, &existing) {
+        (RunMode::Full | RunMode::Plan, _) => (true, rundir::prepare(&run_dir, options.force)?),
         (RunMode::OnlyTrial(_) | RunMode::Resume, Some(text)) => {
             check_config(&run_dir, text, &wanted)?;
-            false
+            let lock = match options.mode {
+                RunMode::OnlyTrial(k) => RunLock::trial(&run_dir, k)?,
+                _ => RunLock::exclusive(&run_dir)?,
+            };
+            let again = fs::read_to_string(&config_path).map_err(rundir::io(&config_path))?;
+            check_config(&run_dir, &again, &wanted)?;
+            (false, lock)
         }
-        (RunMode::OnlyTrial(_), None) => {
+        (RunMode::OnlyTrial(k), None) => {
             fs::create_dir_all(&run_dir).map_err(rundir::io(&run_dir))?;
-            true
+            (true, RunLock::trial(&run_dir, k)?)
         }
         (RunMode::Resume, None) => {
             if !is_unstarted(&run_dir)? {
                 return Err(RunError::NotARunDir(run_dir));
             }
             fs::create_dir_all(&run_dir).map_err(rundir::io(&run_dir))?;
-            true
+            (true, RunLock::exclusive(&run_dir)?)
         }
     };
     if fresh {
@@ -1117,6 +1139,7 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
         feedback_log,
         run_dir,
         started,
+        _lock: lock,
     })
 }
 
@@ -1181,10 +1204,7 @@ fn manifest<'a>(
 
 fn write_manifest(run_dir: &Path, m: &Manifest<'_>) -> Result<(), RunError> {
     let text = serde_json::to_string_pretty(m).expect("a manifest serialises") + "\n";
-    Ok(write_atomic(
-        &run_dir.join("manifest.json"),
-        text.as_bytes(),
-    )?)
+    Ok(rundir::write_manifest_text(run_dir, &text)?)
 }
 
 /// Runs `loaded` as `options` say: writes the run directory and returns its summary.
@@ -1244,6 +1264,11 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
         }
     }
     let only = matches!(options.mode, RunMode::OnlyTrial(_));
+    let only_trial = match options.mode {
+        RunMode::OnlyTrial(k) => Some(k),
+        _ => None,
+    };
+    rundir::begin_run(run_dir, only_trial);
     let mut manifest = manifest(loaded, options, &prepared, threads, "running");
     let manifest_path = run_dir.join("manifest.json");
     if only {

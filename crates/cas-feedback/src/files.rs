@@ -4,7 +4,9 @@ use std::fmt;
 
 use cas_autonomy::rules::{error_after, just_after, locate_after, quoted};
 use cas_autonomy::{Levels, UnknownLevel};
-use cas_domain::{ActionId, DomainModel, FileError, SourceFile, StateId, in_file_order};
+use cas_domain::{
+    ActionId, DomainModel, FileError, SourceFile, StateId, cost_too_large, in_file_order,
+};
 use serde::Deserialize;
 use serde::de::{Deserializer, MapAccess, Visitor};
 
@@ -51,7 +53,7 @@ enum TransitionFile {
 /// AV's "the human completes the pass safely"). It returns the outcomes of one (s, a) row.
 pub type DomainTakeover<'a> = &'a dyn Fn(StateId, ActionId) -> Vec<(StateId, f64)>;
 
-/// A RON map kept as a list, so a level given twice is noticed.
+/// A RON map kept as a list, in file order (so each entry is located after the previous one).
 #[derive(Default)]
 struct CostMap(Vec<(String, f64)>);
 
@@ -100,16 +102,17 @@ fn signal_costs(
             ));
             continue;
         };
-        if costs.iter().any(|(s, _)| *s == signal) {
-            errors.push(at(1, format!("signal `{name}` is given twice")));
-            continue;
-        }
+        // A signal given twice was refused when the file was parsed (a map key twice).
         if !(value.is_finite() && *value >= 0.0) {
             let e = FeedbackError::SignalCost {
                 signal: name.clone(),
                 value: *value,
             };
             errors.push(at(0, e.to_string()));
+            continue;
+        }
+        if let Some(message) = cost_too_large(&format!("the cost of signal `{name}`"), *value) {
+            errors.push(at(0, message));
             continue;
         }
         costs.push((signal, *value));
@@ -221,7 +224,7 @@ impl FeedbackConfig {
         levels: &Levels,
         takeover: Option<DomainTakeover<'_>>,
     ) -> Result<FeedbackConfig, Vec<FileError>> {
-        let file: FeedbackFile = src.parse().map_err(|e| vec![e])?;
+        let file: FeedbackFile = src.parse_all()?;
         let mut errors = Vec::new();
         let human_cost = human_cost(src, levels, &file.human_cost, &mut errors)
             .and_then(|rho| signal_costs(src, rho, &file.signal_cost.0, &mut errors));
@@ -325,11 +328,8 @@ fn human_cost(
                 };
                 errors.push(error(format!("human_cost: {e}")));
             }
-            Some(l) => {
-                if costs[l.index()].replace(*value).is_some() {
-                    errors.push(error(format!("human_cost: level `{name}` is given twice")));
-                }
-            }
+            // A level given twice was refused when the file was parsed (a map key twice).
+            Some(l) => costs[l.index()] = Some(*value),
         }
         if !(value.is_finite() && *value >= 0.0) {
             let e = FeedbackError::HumanCost {
@@ -337,6 +337,10 @@ fn human_cost(
                 value: *value,
             };
             errors.push(error(e.to_string()));
+        } else if let Some(message) =
+            cost_too_large(&format!("the human cost of level `{name}`"), *value)
+        {
+            errors.push(error(format!("human_cost: {message}")));
         }
     }
     let missing: Vec<String> = levels

@@ -225,7 +225,17 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
             .iter()
             .map(|t| format!("{} ({})", t.index, t.reason))
             .collect();
-        let _ = writeln!(s, "Missing trials (not counted): {}.", list.join(", "));
+        let more = aggregate.missing_count - aggregate.missing.len() as u64;
+        let more = if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            s,
+            "Missing trials (not counted): {}{more}.",
+            list.join(", ")
+        );
     }
     let _ = writeln!(
         s,
@@ -411,6 +421,13 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
     let p = &aggregate.policy;
     let _ = writeln!(s, "\n## Policy maps\n");
     match p.grid {
+        Some((rows, cols)) if crate::plot::drawable(rows, cols).is_none() => {
+            let _ = writeln!(
+                s,
+                "Skipped: {}, so no policy map is drawn.",
+                crate::plot::too_large(p.trial, rows, cols)
+            );
+        }
         Some((rows, cols)) => {
             let _ = writeln!(
                 s,
@@ -438,7 +455,7 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
 pub fn summarize(run_dir: &Path, paper: &PaperReference) -> Result<String, ReportError> {
     let aggregate = Aggregate::load(run_dir, &AggregateOptions::default())?;
     let text = render_summary(&aggregate, paper);
-    fsio::write_atomic(&run_dir.join(SUMMARY_FILE), text.as_bytes())?;
+    fsio::write_file(&run_dir.join(SUMMARY_FILE), text.as_bytes())?;
     Ok(text)
 }
 

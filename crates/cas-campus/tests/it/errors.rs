@@ -191,29 +191,20 @@ fn duplicate_room_letter_names_both_cells() {
 }
 
 #[test]
-fn duplicate_legend_symbol_is_rejected() {
+fn duplicate_legend_symbol_is_rejected_with_both_positions() {
     let text = edit(
         "        \".\": Free,",
         "        \".\": Free,\n        \"a\": Free,",
     );
     let err = load_err(&text);
-    let e = &err.file_errors()[0];
-    assert_eq!(err.file_errors().len(), 1);
-    assert!(
-        e.message
-            .contains("map symbol `a` is defined twice in the legend"),
-        "{err}"
-    );
-    // ron reports it at the second definition's key or value.
-    let second = text
-        .lines()
-        .position(|l| l.contains("\"a\": Room"))
-        .unwrap()
-        + 1;
-    assert!(
-        err.to_string()
-            .starts_with(&format!("domain.ron:{second}:")),
-        "{err} (expected line {second})"
+    let (l1, c1) = pos_of(&text, "\"a\": Free");
+    let (l2, c2) = pos_of(&text, "\"a\": Room");
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "domain.ron:{l2}:{c2}: `legend` gives the key \"a\" twice (first at \
+             domain.ron:{l1}:{c1}); a map holds one value per key, so one of them would be lost"
+        )
     );
 }
 
@@ -468,34 +459,72 @@ fn split_campus() -> String {
 }
 
 #[test]
-fn unreachable_goal_is_reported_at_the_task() {
+fn rooms_sealed_off_are_reported_at_load_with_the_cell_and_room() {
+    // North and south cut apart: the southern rooms cannot reach `d`, the task's start. One
+    // problem for the whole southern part, at its first room in map order.
     let text = split_campus();
-    let (line, col) = pos_of(&text, "\"s\")");
     let err = load_err(&text);
-    assert_one(
-        &err,
-        line,
-        "the goal room `s` cannot be reached from the start room `d`",
+    let errors = err.file_errors();
+    assert_eq!(errors.len(), 1, "{err}");
+    let (line, col) = (row_line(&text, 21), 52);
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "domain.ron:{line}:{col}: room `o` at row 21, column 21 (and rooms sealed off with \
+             it: `p`, `z`, `v`, `w`, `y`, `t`, `u`, `q`, `r`, `s`) cannot reach room `d` at row \
+             6, column 6 (the task's start): no walkable path joins them, and every walkable \
+             cell must reach every room"
+        )
+    );
+    // With the start in the south, the northern part is the one reported.
+    let south = text.replace("start: \"d\"", "start: \"s\"");
+    let err = load_err(&south);
+    let e = &err.file_errors()[0];
+    assert!(
+        e.message
+            .starts_with("room `f` at row 2, column 4 (and rooms "),
+        "{e}"
     );
     assert!(
-        err.to_string()
-            .starts_with(&format!("domain.ron:{line}:{col}:")),
-        "{err}"
+        e.message
+            .contains("cannot reach room `s` at row 31, column 19 (the task's start)"),
+        "{e}"
     );
 }
 
+/// `text` with map row `row`'s cells `cols` set to `X`.
+fn wall(text: &str, row: usize, cols: &[usize]) -> String {
+    let line = text.lines().nth(row_line(text, row) - 1).unwrap();
+    let open = line.find('"').unwrap();
+    let close = open + 1 + line[open + 1..].find('"').unwrap();
+    let mut cells: Vec<&str> = line[open + 1..close].split(' ').collect();
+    for &c in cols {
+        cells[c] = "X";
+    }
+    let new = format!("{}{}{}", &line[..=open], cells.join(" "), &line[close..]);
+    text.replacen(line, &new, 1)
+}
+
 #[test]
-fn unreachable_pairs_and_tasks_are_reported_by_name() {
-    let text = split_campus().replace("goal: \"s\"", "goal: \"a\"");
-    let campus = Campus::from_sources(&SourceFile::new("domain.ron", text)).unwrap();
-    let pairs = campus.unreachable_pairs();
-    // 14 northern rooms (a–n) × 11 southern ones, both ways.
-    assert_eq!(pairs.len(), 2 * 14 * 11);
-    assert!(pairs.contains(&("d".to_string(), "s".to_string())));
-    assert!(pairs.contains(&("s".to_string(), "d".to_string())));
-    let err = campus.domain_model("d", "s").unwrap_err();
-    assert!(matches!(err, CampusError::Task { .. }));
-    assert!(err.to_string().starts_with("task `d` → `s`: "), "{err}");
+fn a_walkable_pocket_without_rooms_is_reported_at_its_first_cell() {
+    // A ring of walls in the open south: rows 18–19, columns 14–16 are cut off.
+    let mut text = bundled::DOMAIN.to_string();
+    for (row, cols) in [
+        (17, &[13, 14, 15, 16, 17][..]),
+        (18, &[13, 17]),
+        (19, &[13, 17]),
+        (20, &[13, 14, 15, 16, 17]),
+    ] {
+        text = wall(&text, row, cols);
+    }
+    let err = load_err(&text);
+    assert_one(
+        &err,
+        row_line(&text, 18),
+        "the pocket of 6 walkable cells at row 18, column 14 cannot reach room `d` at row 6, \
+         column 6 (the task's start): no walkable path joins them, and every walkable cell must \
+         reach every room",
+    );
 }
 
 #[test]
@@ -530,6 +559,105 @@ fn empty_and_absurd_maps_are_rejected_before_any_work() {
         "the map is 10 rows × 1000001 columns (as row 0), more than the limit of 10000000 cells",
     );
     // The limit on the total of ragged rows is tested in the unit tests with a small limit.
+}
+
+/// The bundled file with its map replaced by `rows`, one string per line.
+fn with_rows(rows: &[String]) -> String {
+    let start = bundled::DOMAIN.find("    map: [").unwrap();
+    let end = start + bundled::DOMAIN[start..].find("    ],").unwrap() + "    ],".len();
+    let rows: String = rows.iter().map(|r| format!("        \"{r}\",\n")).collect();
+    format!(
+        "{}    map: [\n{rows}    ],{}",
+        &bundled::DOMAIN[..start],
+        &bundled::DOMAIN[end..]
+    )
+}
+
+/// Locating a problem in each of many map rows was quadratic (each row's position was found by
+/// a scan from the start): 1000 ragged rows give the first 100 in order, each at its own row's
+/// line, and a count of the rest (a correctness test: docs/reliability.md has the timing).
+#[test]
+fn a_thousand_ragged_rows_are_located_in_order_and_capped() {
+    let mut rows = vec![". . .".to_string()];
+    rows.extend((1..=1000).map(|_| ". .".to_string()));
+    let text = with_rows(&rows);
+    let first = line_of(&text, "map: [") + 1;
+    let errors = load_err(&text).file_errors().to_vec();
+    assert_eq!(errors.len(), 101);
+    for (k, e) in errors[..100].iter().enumerate() {
+        assert_eq!((e.line, e.column), (first + 1 + k, 9), "{e}");
+        assert_eq!(
+            e.message,
+            format!(
+                "map row {} has 2 cells, but row 0 has 3: every row must have the same length",
+                k + 1
+            )
+        );
+    }
+    assert_eq!(
+        errors[100].to_string(),
+        "domain.ron:?: … and 900 more problems"
+    );
+}
+
+/// The same for cells walled in, found per cell in map order.
+#[test]
+fn a_thousand_walled_in_cells_are_located_in_order_and_capped() {
+    let rows: Vec<String> = (0..1000)
+        .map(|r| if r % 2 == 0 { "X X X" } else { "X . X" }.to_string())
+        .collect();
+    let text = with_rows(&rows);
+    let first = line_of(&text, "map: [") + 1;
+    let errors = load_err(&text).file_errors().to_vec();
+    assert_eq!(errors.len(), 101);
+    for (k, e) in errors[..100].iter().enumerate() {
+        let row = 2 * k + 1;
+        assert_eq!((e.line, e.column), (first + row, 12), "{e}");
+        assert_eq!(
+            e.message,
+            format!(
+                "free cell at row {row}, column 1 is walled in: none of its four neighbours is \
+                 walkable"
+            )
+        );
+    }
+    // 500 walled-in cells; the regions and the task of the bundled file do not fit this map.
+    assert!(errors[100].message.starts_with("… and "), "{}", errors[100]);
+    let more: usize = errors[100].message["… and ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(more >= 400, "{}", errors[100]);
+}
+
+/// A 3000 × 3000 map under the limit on cells aborted while building its model (about 1.6 KB
+/// per state): the state count is checked before anything per state is built.
+#[test]
+fn a_map_with_too_many_states_is_refused_before_its_model_is_built() {
+    let row = vec!["."; 1500].join(" ");
+    let text = with_rows(&vec![row; 1500]);
+    let err = load_err(&text);
+    assert!(
+        err.file_errors().iter().any(|e| e.message
+            == format!(
+                "the model would have 2250000 states, more than the limit of {}",
+                cas_campus::MAX_STATES
+            )),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_cost_too_large_to_sum_is_refused_at_its_entry() {
+    let text = edit("move: 1.0", "move: 1e308");
+    assert_one(
+        &load_err(&text),
+        line_of(&text, "costs: ("),
+        "cost `move` is 1e308, more than the largest accepted cost 1e100: larger costs can \
+         overflow the sums of costs the solver computes",
+    );
 }
 
 #[test]

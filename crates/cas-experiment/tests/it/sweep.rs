@@ -24,9 +24,12 @@ fn options(dir: &Path) -> RunOptions {
 /// campus-sweep cut to two variants (paper and authors' κ₀), so the test stays short.
 fn two_variant_sweep() -> LoadedSpec {
     let text = cas_experiment::spec::builtin("campus-sweep").unwrap();
-    let start = text.find("        (name: \"noiseless-human\"").unwrap();
-    let end = text.find("    ],\n)").unwrap();
-    let cut = format!("{}{}", &text[..start], &text[end..]);
+    let start = text.find("    sweep: [").unwrap();
+    let cut = format!(
+        "{}    sweep: [\n        (name: \"paper-kappa\", set: []),\n        \
+         (name: \"authors-kappa\", set: [Kappa(\"kappa-authors.ron\")]),\n    ],\n)\n",
+        &text[..start]
+    );
     LoadedSpec::parse(
         &SourceFile::new("campus-sweep.ron", cut),
         SpecOrigin::Builtin("campus-sweep".into()),
