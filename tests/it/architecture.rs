@@ -48,12 +48,12 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
     Some(match krate {
         "cas-ssp" => &[],
         "cas-solver" | "cas-explicit" | "cas-domain" => &["cas-ssp"],
-        "cas-autonomy" => &["cas-ssp", "cas-domain"],
-        "cas-feedback" => &["cas-ssp", "cas-domain", "cas-autonomy"],
-        "cas-compose" => &["cas-ssp", "cas-domain", "cas-autonomy", "cas-feedback"],
+        // Through cas-domain's re-exports of cas-ssp's vocabulary.
+        "cas-autonomy" => &["cas-domain"],
+        "cas-feedback" => &["cas-domain", "cas-autonomy"],
+        "cas-compose" => &["cas-domain", "cas-autonomy", "cas-feedback"],
         "cas-campus" | "cas-av" => &["cas-ssp", "cas-domain"],
         "cas-agent" => &[
-            "cas-ssp",
             "cas-domain",
             "cas-autonomy",
             "cas-feedback",

@@ -2,6 +2,7 @@
 mod architecture;
 mod compose;
 mod corpus;
+mod dependencies;
 mod explicit;
 mod fuzz_corpus;
 mod mutations;

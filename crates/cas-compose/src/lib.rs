@@ -3,7 +3,7 @@
 //! # Design decisions
 //! - A [`Cas`] borrows its parts and stores nothing else, so composing (and re-composing after
 //!   λ changes, [`Cas::with_feedback`]) is free; rows are computed on demand by the
-//!   [`Ssp`](cas_ssp::Ssp) methods, and a solver compiles them once.
+//!   [`Ssp`](cas_domain::Ssp) methods, and a solver compiles them once.
 //! - T̄ follows Eq. 1 exactly per mode; the authors' "override stops the agent" is the option
 //!   [`OverrideEffect::StopInPlace`].
 //! - Only κ-allowed (a, l) pairs are actions, so no solver can return a policy outside Π_κ;
