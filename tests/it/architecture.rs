@@ -31,11 +31,14 @@ fn normal_dependencies(manifest: &str) -> Vec<String> {
     deps
 }
 
-/// Every crate under crates/ with its normal dependencies.
+/// Every crate under crates/, and xtask, with its normal dependencies.
 fn crates() -> BTreeMap<String, Vec<String>> {
     let mut out = BTreeMap::new();
-    for entry in fs::read_dir(workspace_root().join("crates")).unwrap() {
-        let dir = entry.unwrap().path();
+    let dirs = fs::read_dir(workspace_root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .chain([workspace_root().join("xtask")]);
+    for dir in dirs {
         let manifest = fs::read_to_string(dir.join("Cargo.toml")).unwrap();
         let name = dir.file_name().unwrap().to_string_lossy().into_owned();
         out.insert(name, normal_dependencies(&manifest));
@@ -83,6 +86,9 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
             "cas-agent",
             "cas-experiment",
         ],
+        // Automation: it builds and runs the `cas` binary and links none of the crates, so
+        // `cargo xtask` compiles in seconds.
+        "xtask" => &[],
         "cas-cli" => return None,
         _ => return None,
     })

@@ -1,10 +1,10 @@
 //! `cargo xtask bench-peers`: our `cas solve` against Storm on the same explicit files.
 //!
 //! 1. Makes sure a Python virtualenv with stormpy exists under `target/storm-venv`.
-//! 2. Generates the instances (square grid worlds, random MDPs) and writes them with
-//!    `cas-explicit` under `OUT/instances/`.
-//! 3. Builds `cas` in release and runs `cas solve` once per method (heavy lifting happens in
-//!    that binary, never in this dev-profile xtask).
+//! 2. Builds `cas` in release, which generates the instances (square grid worlds, random MDPs)
+//!    and writes them with `cas-explicit` under `OUT/instances/` (`cas dev write-instance`),
+//!    then runs `cas solve` once per method (heavy lifting happens in that binary, never in
+//!    this dev-profile xtask, which depends on no workspace crate).
 //! 4. Runs `scripts/storm/solve.py` once per instance: the model is built once and checked with
 //!    each Storm method.
 //! 5. Compares all state values against Storm's reference method and writes `OUT/report.md`,
@@ -15,11 +15,12 @@ mod report;
 mod storm;
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::process::{Command, Stdio};
 
 use anyhow::{Context, Result, bail};
-use cas_ssp::Ssp;
-use cas_ssp::generate::{GridWorld, RandomMdp};
+use serde_json::Value;
+
+use crate::cas::workspace_root;
 
 pub use report::Outcome;
 
@@ -61,7 +62,7 @@ pub struct Args {
         default_value = "VALUE_ITERATION,TOPOLOGICAL,INTERVAL_ITERATION"
     )]
     storm_methods: Vec<String>,
-    /// Only run Storm (for recording its numbers while `cas solve` is unavailable).
+    /// Only run Storm, not `cas solve` (`cas` is still built: it writes the instances).
     #[arg(long)]
     storm_only: bool,
     /// Reuse instance files that already exist instead of writing them again.
@@ -82,14 +83,6 @@ pub struct Instance {
     pub trew: PathBuf,
     /// The initial state.
     pub initial: usize,
-}
-
-/// The workspace root (the parent of this crate's directory).
-pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask lives inside the workspace")
-        .to_path_buf()
 }
 
 /// Runs the benchmark.
@@ -117,31 +110,32 @@ pub fn run(args: Args) -> Result<()> {
         .with_context(|| format!("creating {}", out.display()))?;
 
     let python = storm::ensure_venv(&root)?;
-    let cas = if args.storm_only {
-        None
-    } else {
-        Some(ours::build_cas(&root)?)
-    };
+    eprintln!("== building cas");
+    let cas_bin = crate::cas::build(&root)?;
+    let cas = (!args.storm_only).then_some(&cas_bin);
 
-    let mut models: Vec<(String, Box<dyn Ssp>)> = Vec::new();
-    for &n in &args.sizes {
-        models.push((format!("grid-{n}"), Box::new(GridWorld::square(n))));
-    }
-    let random_sizes = if args.no_random {
-        &[][..]
-    } else {
-        &args.random_sizes[..]
-    };
-    for &n in random_sizes {
-        models.push((
-            format!("random-{n}"),
-            Box::new(RandomMdp::generate(n, 4, 4, args.seed)),
-        ));
+    let mut models: Vec<(&str, usize)> = args.sizes.iter().map(|&n| ("grid", n)).collect();
+    if !args.no_random {
+        models.extend(args.random_sizes.iter().map(|&n| ("random", n)));
     }
 
     let mut outcomes = Vec::new();
-    for (name, model) in &models {
-        let instance = write_instance(name, model.as_ref(), &inst_dir, args.reuse_instances)?;
+    for &(model, n) in &models {
+        let name = format!("{model}-{n}");
+        let instance = write_instance(
+            &cas_bin,
+            &name,
+            &[
+                "--model",
+                model,
+                "--states",
+                &n.to_string(),
+                "--seed",
+                &args.seed.to_string(),
+            ],
+            &inst_dir,
+            args.reuse_instances,
+        )?;
         eprintln!("== {name}: Storm ({})", args.storm_methods.join(", "));
         let storm_runs = storm::solve(
             &python,
@@ -158,7 +152,7 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
         let mut ours_runs = Vec::new();
-        if let Some(cas) = &cas {
+        if let Some(cas) = cas {
             for method in &args.methods {
                 eprintln!("== {name}: cas solve --method {method}");
                 let run = ours::solve(cas, &instance, method, &args.precision, &values_dir);
@@ -206,30 +200,71 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// Writes `model` as `DIR/NAME.{tra,lab,trew}` (or reuses the files), timing it.
-fn write_instance(name: &str, model: &dyn Ssp, dir: &Path, reuse: bool) -> Result<Instance> {
+/// Has `cas dev write-instance MODEL_ARGS… --name NAME --out DIR` write the instance
+/// `DIR/NAME.{tra,lab,trew}` (or reuse the files) and reads its one-line JSON report.
+fn write_instance(
+    cas: &Path,
+    name: &str,
+    model_args: &[&str],
+    dir: &Path,
+    reuse: bool,
+) -> Result<Instance> {
+    let mut cmd = Command::new(cas);
+    cmd.args(["dev", "write-instance"])
+        .args(model_args)
+        .arg("--name")
+        .arg(name)
+        .arg("--out")
+        .arg(dir);
+    if reuse {
+        cmd.arg("--reuse");
+    }
+    let output = cmd
+        .stderr(Stdio::inherit())
+        .output()
+        .with_context(|| format!("could not run {}", cas.display()))?;
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    if !output.status.success() {
+        bail!(
+            "`cas dev write-instance` for {name} exited with {}",
+            output.status
+        );
+    }
+    parse_written(name, stdout.trim())
+}
+
+/// The [`Instance`] that `cas dev write-instance` reported (and says so on stderr).
+fn parse_written(name: &str, text: &str) -> Result<Instance> {
+    let v: Value = serde_json::from_str(text).with_context(|| {
+        format!("`cas dev write-instance` did not print one JSON object (it printed {text:?})")
+    })?;
+    let int = |k: &str| {
+        v[k].as_u64()
+            .with_context(|| format!("`cas dev write-instance` output lacks integer `{k}`: {text}"))
+    };
+    let path = |k: &str| {
+        v[k].as_str()
+            .map(PathBuf::from)
+            .with_context(|| format!("`cas dev write-instance` output lacks path `{k}`: {text}"))
+    };
     let instance = Instance {
         name: name.to_owned(),
-        tra: dir.join(format!("{name}.tra")),
-        lab: dir.join(format!("{name}.lab")),
-        trew: dir.join(format!("{name}.trew")),
-        initial: model.initial_state().index(),
+        tra: path("tra")?,
+        lab: path("lab")?,
+        trew: path("trew")?,
+        initial: usize::try_from(int("initial")?).context("initial state out of range")?,
     };
-    if reuse && instance.tra.exists() && instance.lab.exists() && instance.trew.exists() {
+    if v["reused"].as_bool() == Some(true) {
         eprintln!("== {name}: reusing {}", instance.tra.display());
-        return Ok(instance);
+    } else {
+        eprintln!(
+            "== {name}: wrote {} states, {} choices, {} transitions in {:.2} s",
+            int("n_states")?,
+            int("n_choices")?,
+            int("n_transitions")?,
+            report::json_number(&v, "seconds")?
+        );
     }
-    let t = Instant::now();
-    let summary =
-        cas_explicit::write_summary(model, &instance.tra, &instance.lab, &instance.trew, "goal")
-            .with_context(|| format!("writing {name}"))?;
-    eprintln!(
-        "== {name}: wrote {} states, {} choices, {} transitions in {:.2} s",
-        summary.n_states,
-        summary.n_choices,
-        summary.n_transitions,
-        t.elapsed().as_secs_f64()
-    );
     Ok(instance)
 }
 
@@ -281,6 +316,43 @@ mod pipeline_tests {
     use super::report::{markdown, ours_csv};
     use super::storm::StormRun;
     use super::*;
+
+    /// Instances are written by a stand-in `cas dev write-instance` that checks the arguments
+    /// and answers with the documented JSON; its paths and initial state become the instance.
+    #[test]
+    fn instances_come_from_cas_dev_write_instance() {
+        let dir = std::env::temp_dir().join(format!("xtask-instance-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cas = dir.join("cas");
+        std::fs::write(
+            &cas,
+            "#!/bin/sh\n\
+             [ \"$1 $2 $3 $4 $5 $6\" = 'dev write-instance --model grid --states 100' ] \
+             && [ \"$9 ${10}\" = '--name grid-100' ] && [ \"${11}\" = --out ] \
+             || { echo bad args: \"$@\" >&2; exit 2; }\n\
+             [ \"${13}\" = --reuse ] && reused=true || reused=false\n\
+             echo '{\"tra\": \"'\"${12}\"'/g.tra\", \"lab\": \"l.lab\", \"trew\": \"r.trew\", \
+             \"initial\": 7, \"n_states\": 100, \"n_choices\": 400, \"n_transitions\": 900, \
+             \"seconds\": 0.25, \"reused\": '$reused'}'\n",
+        )
+        .unwrap();
+        std::fs::set_permissions(&cas, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let model = ["--model", "grid", "--states", "100", "--seed", "1"];
+        for reuse in [false, true] {
+            let i = write_instance(&cas, "grid-100", &model, &dir, reuse).unwrap();
+            assert_eq!(i.tra, dir.join("g.tra"));
+            assert_eq!(
+                (i.lab.as_path(), i.trew.as_path()),
+                (Path::new("l.lab"), Path::new("r.trew"))
+            );
+            assert_eq!((i.name.as_str(), i.initial), ("grid-100", 7));
+        }
+        let e = write_instance(&cas, "grid-100", &["--model", "random"], &dir, false).unwrap_err();
+        assert!(e.to_string().contains("exited with"), "{e}");
+        let e = parse_written("x", r#"{"tra": "a", "lab": "b", "trew": "c"}"#).unwrap_err();
+        assert!(e.to_string().contains("lacks integer `initial`"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// The ours-half against a stand-in `cas` that prints the documented JSON and writes a
     /// values file: arguments, parsing, value differences and the report rows.

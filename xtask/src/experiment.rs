@@ -6,12 +6,12 @@ use std::process::Command;
 
 use anyhow::{Context, Result};
 
-use crate::bench_peers::workspace_root;
+use crate::cas;
 
 /// Arguments of `cargo xtask experiment`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A bundled experiment (campus-single, campus-random, av-passing) or a spec file.
+    /// A bundled experiment or a spec file (`cas experiment --help` lists the bundled ones).
     name: String,
     /// Passed to `cas experiment` as they are (e.g. `--quick`, `--seed 3`, `--threads 2`).
     #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
@@ -20,20 +20,11 @@ pub struct Args {
 
 /// Builds and runs; returns the exit code of `cas experiment`.
 pub fn run(args: Args) -> Result<i32> {
-    let root = workspace_root();
-    let build = ["build", "--release", "--locked", "-p", "cas-cli"];
-    eprintln!("$ cargo {}", build.join(" "));
-    let status = Command::new(env!("CARGO"))
-        .args(build)
-        .current_dir(&root)
-        .status()
-        .context("could not start cargo")?;
-    if !status.success() {
-        anyhow::bail!("`cargo {}` failed ({status})", build.join(" "));
-    }
-    let cas = root.join("target/release/cas");
+    let root = cas::workspace_root();
+    let cas = cas::build(&root)?;
     eprintln!(
-        "$ target/release/cas experiment {} {}",
+        "$ {} experiment {} {}",
+        cas.display(),
         args.name,
         args.args.join(" ")
     );

@@ -5,6 +5,7 @@
 //! causes) and give exit code 1; nothing panics on bad input.
 
 mod aggregate;
+mod dev;
 mod experiment;
 mod inspect;
 mod operate;
@@ -85,6 +86,9 @@ enum Command {
     /// Run episodes with a person as the human authority (terminal UI), or replay a recorded
     /// feedback log; every answer is logged (docs/operator.md).
     Operate(operate::Args),
+    /// Automation steps of `cargo xtask` that need the project's code.
+    #[command(hide = true)]
+    Dev(dev::Args),
 }
 
 fn solve(args: SolveArgs) -> anyhow::Result<()> {
@@ -142,6 +146,7 @@ fn main() -> std::process::ExitCode {
         Command::Plot(args) => plot::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Operate(args) => operate::run(args),
+        Command::Dev(args) => dev::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -30,29 +30,6 @@ pub struct OursRun {
     pub values: PathBuf,
 }
 
-/// Builds `cas` (`cargo build --release --locked -p cas-cli`) and returns the binary's path.
-pub fn build_cas(root: &Path) -> Result<PathBuf> {
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    eprintln!("== building cas: cargo build --release --locked -p cas-cli");
-    let status = Command::new(cargo)
-        .current_dir(root)
-        .args(["build", "--release", "--locked", "-p", "cas-cli"])
-        .status()
-        .context("could not run cargo")?;
-    if !status.success() {
-        bail!("cargo build --release --locked -p cas-cli failed ({status})");
-    }
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target"));
-    let target = if target.is_absolute() {
-        target
-    } else {
-        root.join(target)
-    };
-    Ok(target.join("release/cas"))
-}
-
 /// Runs `cas solve` on `instance` with `method`.
 pub fn solve(
     cas: &Path,
