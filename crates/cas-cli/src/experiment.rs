@@ -68,6 +68,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         kappa: args.overrides.kappa.clone(),
         human_epsilon: args.overrides.human_epsilon,
         feedback_log: args.overrides.feedback_log.clone(),
+        provenance: crate::provenance::provenance(),
     };
     if !loaded.spec.sweep.is_empty() {
         return run_sweep(&loaded, &options, args.overrides.variant.as_deref());

@@ -12,6 +12,7 @@ mod operate;
 mod overrides;
 mod plan;
 mod plot;
+mod provenance;
 mod solve;
 mod solve_domain;
 
@@ -21,7 +22,11 @@ use clap::{Parser, Subcommand};
 
 /// Competence-aware systems (Basich et al., AAMAS 2020): solve, inspect and run experiments.
 #[derive(Parser)]
-#[command(name = "cas", version)]
+#[command(
+    name = "cas",
+    version = provenance::SHORT_VERSION.as_str(),
+    long_version = provenance::LONG_VERSION.as_str()
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

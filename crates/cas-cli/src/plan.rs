@@ -86,6 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         kappa: args.overrides.kappa.clone(),
         human_epsilon: args.overrides.human_epsilon,
         feedback_log: args.overrides.feedback_log.clone(),
+        provenance: crate::provenance::provenance(),
     };
     let mut jobs = String::new();
     let mut planned = Vec::new();

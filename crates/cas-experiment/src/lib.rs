@@ -30,5 +30,6 @@ pub use run::{
     RunError, RunMode, RunOptions, RunSummary, SolveMs, SolveTimings, TrialSeeds, level_table,
     plan, run,
 };
+pub use rundir::{GitInfo, Provenance};
 pub use spec::{ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant};
 pub use sweep::{SweepSummary, run_sweep};

@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::bundle::{Domain, DomainBundle};
 use crate::progress::{Progress, ProgressMode};
-use crate::rundir::{self, GitInfo, RunDirError, Utc, write_atomic};
+use crate::rundir::{self, GitInfo, Provenance, RunDirError, Utc, write_atomic};
 use crate::spec::{ExperimentSpec, LoadedSpec, SpecError, SpecOrigin, TaskSpec};
 
 /// The streams of trial K: `3K + AGENT_STREAM` etc.
@@ -97,6 +97,9 @@ pub struct RunOptions {
     /// A feedback log every trial's agent learns from first (the spec's `feedback_log`; the
     /// path as given, relative to the working directory).
     pub feedback_log: Option<PathBuf>,
+    /// The binary's provenance, recorded in `manifest.json` (the caller's; this crate does not
+    /// look at the working directory's repository or the PATH's compiler).
+    pub provenance: Provenance,
 }
 
 impl RunOptions {
@@ -841,10 +844,12 @@ struct Manifest<'a> {
     quick: bool,
     rng: &'static str,
     trial_seeds: Vec<TrialSeeds>,
-    git: Option<GitInfo>,
-    cas_version: &'static str,
-    rustc: Option<String>,
-    target: String,
+    git: Option<&'a GitInfo>,
+    cas_version: Option<&'a str>,
+    rustc: Option<&'a str>,
+    target: Option<&'a str>,
+    build_profile: Option<&'a str>,
+    features: &'a [String],
     threads: usize,
     argv: &'a [String],
     status: &'static str,
@@ -1105,10 +1110,12 @@ fn manifest<'a>(
         trial_seeds: (0..spec.trials)
             .map(|k| TrialSeeds::of(spec.seed, k))
             .collect(),
-        git: rundir::git_info(Path::new(".")),
-        cas_version: env!("CARGO_PKG_VERSION"),
-        rustc: rundir::rustc_version(),
-        target: rundir::target(),
+        git: options.provenance.git.as_ref(),
+        cas_version: options.provenance.version.as_deref(),
+        rustc: options.provenance.rustc.as_deref(),
+        target: options.provenance.target.as_deref(),
+        build_profile: options.provenance.profile.as_deref(),
+        features: &options.provenance.features,
         threads,
         argv: &options.argv,
         status,

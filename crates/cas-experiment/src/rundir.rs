@@ -1,10 +1,10 @@
 //! The runner's own files of a run directory: `manifest.json`, `config.ron`, `inputs/`, and the
-//! helpers around them (UTC timestamps, git revision, atomic writes, the overwrite guard).
+//! helpers around them (UTC timestamps, the binary's provenance, atomic writes, the overwrite
+//! guard).
 
 use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
@@ -119,46 +119,32 @@ impl Utc {
     }
 }
 
-/// The code revision, when git is available.
+/// The code revision a binary was built from.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct GitInfo {
-    /// `git rev-parse HEAD`.
+    /// `git rev-parse HEAD` of the checkout it was built in.
     pub revision: String,
-    /// Whether `git status --porcelain` listed anything.
+    /// Whether the sources it was built from differed from `revision` (uncommitted changes).
     pub dirty: bool,
 }
 
-fn run(cmd: &str, args: &[&str], dir: &Path) -> Option<String> {
-    let out = Command::new(cmd)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .ok()?;
-    out.status
-        .success()
-        .then(|| String::from_utf8_lossy(&out.stdout).into_owned())
-}
-
-/// The git revision of the work tree containing `dir`, or `None` without git or a repository.
-pub fn git_info(dir: &Path) -> Option<GitInfo> {
-    let revision = run("git", &["rev-parse", "HEAD"], dir)?.trim().to_string();
-    let status = run("git", &["status", "--porcelain"], dir)?;
-    Some(GitInfo {
-        revision,
-        dirty: !status.trim().is_empty(),
-    })
-}
-
-/// `rustc -V` (the first line), when rustc is on the path.
-pub fn rustc_version() -> Option<String> {
-    run("rustc", &["-V"], Path::new("."))
-        .and_then(|s| s.lines().next().map(str::to_string))
-        .filter(|s| !s.is_empty())
-}
-
-/// The target this binary was compiled for, as `arch-os` (e.g. `x86_64-linux`).
-pub fn target() -> String {
-    format!("{}-{}", std::env::consts::ARCH, std::env::consts::OS)
+/// Where the running binary came from, fixed when it was built (a build script records it;
+/// this crate only writes it into `manifest.json`). [`Provenance::default`] is "unknown"
+/// throughout, for library callers that have none.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Provenance {
+    /// The binary's version (`cas_version`).
+    pub version: Option<String>,
+    /// The git revision, `None` when built outside a git checkout (e.g. from a tarball).
+    pub git: Option<GitInfo>,
+    /// The compiler's `rustc -V`.
+    pub rustc: Option<String>,
+    /// The target triple, e.g. `x86_64-unknown-linux-gnu`.
+    pub target: Option<String>,
+    /// The cargo profile (`release`, `debug`).
+    pub profile: Option<String>,
+    /// The binary crate's enabled cargo features.
+    pub features: Vec<String>,
 }
 
 /// Copies `text` to `dir/name` (creating `dir`).
