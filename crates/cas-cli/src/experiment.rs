@@ -10,7 +10,8 @@ use cas_experiment::{LoadedSpec, ProgressMode, RunMode, RunOptions};
 /// Arguments of `cas experiment`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A bundled experiment (campus-single, campus-random, av-passing) or a spec file (.ron).
+    /// A bundled experiment or a spec file (.ron).
+    #[arg(help = crate::spec_help())]
     pub spec: String,
     #[command(flatten)]
     pub overrides: Overrides,

@@ -77,7 +77,11 @@ struct SolveArgs {
 enum Command {
     /// Solve a domain directory's CAS or an explicit model; prints one JSON object.
     Solve(SolveArgs),
-    /// Run an experiment: a bundled one (campus-single, campus-random, av-passing) or a spec.
+    /// Run an experiment: a bundled one or a spec file.
+    #[command(about = format!(
+        "Run an experiment: a bundled one ({}) or a spec file",
+        cas_experiment::spec::builtin_names()
+    ))]
     Experiment(experiment::Args),
     /// Prepare a run directory for a split run: config.ron, manifest.json and jobs.txt (one
     /// `cas experiment … --only-trial K --out DIR` line per trial).
@@ -94,6 +98,28 @@ enum Command {
     /// Automation steps of `cargo xtask` that need the project's code.
     #[command(hide = true)]
     Dev(dev::Args),
+}
+
+/// The help of an experiment argument, naming the bundled experiments from their one list.
+fn spec_help() -> String {
+    format!(
+        "A bundled experiment ({}) or a spec file (.ron)",
+        cas_experiment::spec::builtin_names()
+    )
+}
+
+/// The lines `main` prints for an error: the error, then each cause that the line before does
+/// not already include (library errors often repeat their source in their own message).
+fn error_lines(e: &anyhow::Error) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if lines.last().is_some_and(|prev| prev.contains(&text)) {
+            continue;
+        }
+        lines.push(text);
+    }
+    lines
 }
 
 fn solve(args: SolveArgs) -> anyhow::Result<()> {
@@ -156,9 +182,12 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
-            for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+            for (k, line) in error_lines(&e).iter().enumerate() {
+                if k == 0 {
+                    eprintln!("error: {line}");
+                } else {
+                    eprintln!("  caused by: {line}");
+                }
             }
             std::process::ExitCode::FAILURE
         }

@@ -81,7 +81,7 @@ fn inspect_reports_bad_ron_with_file_line_and_column() {
     assert!(e.contains("defualt"), "{e}");
     let missing = fails(&["inspect", "/nonexistent/domain"]);
     assert!(
-        missing.contains("cannot read /nonexistent/domain/domain.ron"),
+        missing.contains("cannot read /nonexistent/domain: no such directory"),
         "{missing}"
     );
 }
@@ -218,7 +218,7 @@ fn experiment_errors_are_messages() {
     .unwrap();
     let e = fails(&["experiment", spec.to_str().unwrap(), "--quiet"]);
     assert!(
-        e.contains("cannot read") && e.contains("campus/domain.ron"),
+        e.contains("cannot read") && e.contains("campus: no such directory"),
         "{e}"
     );
     let e = fails(&["aggregate", tmp.path().to_str().unwrap()]);

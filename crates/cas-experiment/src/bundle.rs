@@ -22,6 +22,9 @@ use serde::de::{Deserializer, IgnoredAny};
 /// The κ₀ file a domain directory is loaded with unless another is named.
 pub const DEFAULT_KAPPA: &str = "kappa.ron";
 
+/// The domain directories compiled into the crate ([`DomainBundle::bundled`]).
+pub const BUNDLED_DOMAINS: [&str; 2] = ["campus", "av-passing"];
+
 /// The six files of a domain directory, in load order, with `kappa` as the κ₀ file.
 fn file_names(kappa: &str) -> [&str; 6] {
     let mut names = DOMAIN_FILES;
@@ -176,6 +179,18 @@ impl DomainBundle {
     /// As [`DomainBundle::load_dir`].
     pub fn load_dir_with(dir: impl AsRef<Path>, kappa: &str) -> Result<DomainBundle, BundleError> {
         let dir = dir.as_ref();
+        if !dir.is_dir() {
+            let sibling = crate::suggest::closest_sibling(dir, Path::is_dir);
+            return Err(BundleError {
+                problems: vec![Problem::Io {
+                    path: dir.to_path_buf(),
+                    message: format!(
+                        "no such directory{}",
+                        crate::suggest::did_you_mean(sibling.map(|p| p.display().to_string()))
+                    ),
+                }],
+            });
+        }
         let mut problems = Vec::new();
         let mut sources = Vec::new();
         for name in file_names(kappa) {
@@ -210,7 +225,7 @@ impl DomainBundle {
         DomainBundle::bundled("av-passing", DEFAULT_KAPPA)
     }
 
-    /// The bundled domain directory `domain` (`campus` or `av-passing`), with κ₀ from its
+    /// The bundled domain directory `domain` (one of [`BUNDLED_DOMAINS`]), with κ₀ from its
     /// bundled file `kappa`.
     ///
     /// # Errors
@@ -220,10 +235,15 @@ impl DomainBundle {
             "campus" => ("domains/campus", &cas_campus::bundled::FILES),
             "av-passing" => ("domains/av-passing", &cas_av::bundled::FILES),
             other => {
+                let mean = crate::suggest::closest(other, BUNDLED_DOMAINS);
                 return Err(BundleError {
                     problems: vec![Problem::Io {
                         path: PathBuf::from(other),
-                        message: "not a bundled domain (bundled: campus, av-passing)".into(),
+                        message: format!(
+                            "not a bundled domain (bundled: {}){}",
+                            BUNDLED_DOMAINS.join(", "),
+                            crate::suggest::did_you_mean(mean)
+                        ),
                     }],
                 });
             }

@@ -21,6 +21,7 @@ mod progress;
 pub mod run;
 pub mod rundir;
 pub mod spec;
+pub mod suggest;
 pub mod sweep;
 
 pub use bundle::{BundleError, Domain, DomainBundle, Problem};

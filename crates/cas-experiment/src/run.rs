@@ -209,6 +209,10 @@ pub enum RunError {
     /// `--variant` of a spec without that variant.
     #[error("{0}")]
     Variant(String),
+    /// The command-line overrides (`--trials`, `--kappa`, `--human-epsilon`, …) make the spec
+    /// invalid; the problems are the command line's, so no spec file location is given.
+    #[error("after the command-line overrides: {}", .0.join("; "))]
+    Overrides(Vec<String>),
     /// Several trials failed; every failure, in trial order.
     #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
     Trials(Vec<RunError>),
@@ -949,15 +953,6 @@ fn is_unstarted(dir: &Path) -> Result<bool, RunError> {
     Ok(true)
 }
 
-fn spec_error(loaded: &LoadedSpec, message: String) -> RunError {
-    RunError::Spec(SpecError::Invalid(vec![cas_domain::FileError {
-        file: loaded.source_name(),
-        line: 0,
-        column: 0,
-        message,
-    }]))
-}
-
 /// A run directory with its inputs, `config.ron` and first manifest written.
 struct Prepared {
     spec: ExperimentSpec,
@@ -978,10 +973,7 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
     let spec = options.resolve(&loaded.spec);
     let problems = spec.override_problems();
     if !problems.is_empty() {
-        return Err(spec_error(
-            loaded,
-            format!("after the command-line overrides: {}", problems.join("; ")),
-        ));
+        return Err(RunError::Overrides(problems));
     }
     if let RunMode::OnlyTrial(k) = options.mode
         && k >= spec.trials

@@ -35,6 +35,12 @@ pub const BUILTIN: [(&str, &str); 4] = [
     ),
 ];
 
+/// The bundled specs' names, comma-separated in documentation order: the one list every help
+/// text and error names them from.
+pub fn builtin_names() -> String {
+    BUILTIN.map(|b| b.0).join(", ")
+}
+
 /// The bundled spec called `name`, if there is one.
 pub fn builtin(name: &str) -> Option<&'static str> {
     BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
@@ -319,17 +325,19 @@ pub struct LoadedSpec {
 /// Why a spec could not be loaded or used.
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
-    /// Not a bundled name and not a readable file.
+    /// Not a bundled name and not a readable file: the name, the read error, and the bundled
+    /// name or sibling file it is probably a misspelling of.
     #[error(
-        "`{0}` is neither a bundled experiment ({known}) nor a readable spec file: {1}",
-        known = BUILTIN.map(|b| b.0).join(", ")
+        "`{0}` is neither a bundled experiment ({known}) nor a readable spec file: {1}{mean}",
+        known = builtin_names(),
+        mean = crate::suggest::did_you_mean(.2.as_deref())
     )]
-    Unknown(String, String),
+    Unknown(String, String, Option<String>),
     /// Syntax, schema or semantic problems in the spec, each located.
     #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
     Invalid(Vec<FileError>),
     /// The domain directory could not be loaded.
-    #[error("{0}")]
+    #[error(transparent)]
     Domain(#[from] BundleError),
     /// A sweep variant that the spec does not have (the message lists those it has).
     #[error("{0}")]
@@ -360,8 +368,22 @@ impl LoadedSpec {
             return LoadedSpec::parse(&src, SpecOrigin::Builtin(name_or_path.to_string()));
         }
         let path = Path::new(name_or_path);
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SpecError::Unknown(name_or_path.to_string(), e.to_string()))?;
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            let bundled = |name: &str| match builtin(name) {
+                Some(_) => Some(name.to_string()),
+                None => crate::suggest::closest(name, BUILTIN.map(|b| b.0)).map(str::to_string),
+            };
+            // A path: a sibling file, else the bundled spec its stem names (`campus-single.ron`
+            // in a directory without it); a name: a bundled one.
+            let suggestion = if looks_like_path {
+                crate::suggest::closest_sibling(path, |p| p.is_file() || p.is_dir())
+                    .map(|p| p.display().to_string())
+                    .or_else(|| bundled(path.file_stem()?.to_str()?))
+            } else {
+                bundled(name_or_path)
+            };
+            SpecError::Unknown(name_or_path.to_string(), e.to_string(), suggestion)
+        })?;
         let src = SourceFile::new(path.display().to_string(), text);
         LoadedSpec::parse(&src, SpecOrigin::File(path.to_path_buf()))
     }
@@ -417,7 +439,9 @@ impl LoadedSpec {
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default();
                 match last.as_str() {
-                    "campus" | "av-passing" => DomainBundle::bundled(&last, &spec.kappa)?,
+                    name if crate::bundle::BUNDLED_DOMAINS.contains(&name) => {
+                        DomainBundle::bundled(name, &spec.kappa)?
+                    }
                     _ => {
                         return Err(SpecError::NotBundled {
                             spec: spec.name.clone(),

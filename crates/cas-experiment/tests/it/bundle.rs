@@ -259,3 +259,19 @@ fn position(line: &str, file: &str) -> (usize, usize) {
     let c = parts.next().unwrap().parse().unwrap();
     (l, c)
 }
+
+#[test]
+fn a_misspelt_bundled_domain_gets_a_suggestion() {
+    let e = DomainBundle::bundled("campsu", "kappa.ron")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "cannot read campsu: not a bundled domain (bundled: campus, av-passing) (did you mean \
+         `campus`?)"
+    );
+    let e = DomainBundle::bundled("grid", "kappa.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(e.ends_with("(bundled: campus, av-passing)"), "{e}");
+}
