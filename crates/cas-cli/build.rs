@@ -16,25 +16,32 @@ fn main() {
     let workspace = manifest_dir
         .parent()
         .and_then(Path::parent)
-        .unwrap_or(&manifest_dir);
+        .expect("cas-cli lives in crates/ of the workspace");
     let state = git::git_state(workspace);
     let (revision, dirty) = match &state {
         Some(s) => (s.revision.clone(), s.dirty.to_string()),
         None => (String::new(), String::new()),
     };
     // Rerun on a commit, checkout, `git add` (the watched git files) and on any change to the
-    // sources (which can make the tree dirty or clean); without git, only on this script.
+    // sources (which can make the tree dirty or clean). Paths inside the workspace are given
+    // relative to this package: cargo keys build-script runs by the package's path relative to
+    // its workspace, so two checkouts sharing one target directory share this run, and only
+    // relative paths make cargo compare the files of the checkout being built.
+    let up = Path::new("../..");
+    let relative = |p: &Path| match p.strip_prefix(workspace) {
+        Ok(inside) => up.join(inside),
+        Err(_) => p.to_path_buf(),
+    };
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=build/git.rs");
+    for src in git::SOURCES {
+        if workspace.join(src).exists() {
+            println!("cargo:rerun-if-changed={}", up.join(src).display());
+        }
+    }
     if let Some(s) = &state {
         for p in &s.watch {
-            println!("cargo:rerun-if-changed={}", p.display());
-        }
-        for src in git::SOURCES {
-            let p = workspace.join(src);
-            if p.exists() {
-                println!("cargo:rerun-if-changed={}", p.display());
-            }
+            println!("cargo:rerun-if-changed={}", relative(p).display());
         }
     }
     let rustc = env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
