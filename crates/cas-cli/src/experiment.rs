@@ -18,7 +18,7 @@ pub struct Args {
     /// Threads for the trials (default: one per core); the results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// The run directory (default: results/<experiment>/<UTC timestamp>/).
+    /// The run directory (default: `results/<experiment>/<UTC timestamp>/`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Overwrite a non-empty run directory.

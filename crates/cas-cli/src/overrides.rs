@@ -28,7 +28,7 @@ pub struct Overrides {
     /// episode. Copied into the run's inputs/.
     #[arg(long, value_name = "FILE")]
     pub feedback_log: Option<std::path::PathBuf>,
-    /// Of a parameter-sweep spec, run only this variant (into OUT/<variant>/).
+    /// Of a parameter-sweep spec, run only this variant (into `OUT/<variant>/`).
     #[arg(long, value_name = "NAME")]
     pub variant: Option<String>,
 }

@@ -2,7 +2,7 @@
 //!
 //! The experiment layer of `cas`: a domain directory loaded into a whole CAS
 //! ([`bundle::DomainBundle`]), experiment specifications ([`spec`]), and the runner that repeats
-//! the learning loop over seeded, parallel trials and writes a run directory ([`run`]).
+//! the learning loop over seeded, parallel trials and writes a run directory ([`mod@run`]).
 //!
 //! # Design decisions
 //! - Every file of a domain directory is parsed by its owner crate; this crate only decides which
