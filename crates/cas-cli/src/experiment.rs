@@ -10,14 +10,15 @@ use cas_experiment::{LoadedSpec, ProgressMode, RunMode, RunOptions};
 /// Arguments of `cas experiment`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A bundled experiment (campus-single, campus-random, av-passing) or a spec file (.ron).
+    /// A bundled experiment or a spec file (.ron).
+    #[arg(help = crate::spec_help())]
     pub spec: String,
     #[command(flatten)]
     pub overrides: Overrides,
     /// Threads for the trials (default: one per core); the results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// The run directory (default: results/<experiment>/<UTC timestamp>/).
+    /// The run directory (default: `results/<experiment>/<UTC timestamp>/`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Overwrite a non-empty run directory.
@@ -143,6 +144,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         kappa: args.overrides.kappa.clone(),
         human_epsilon: args.overrides.human_epsilon,
         feedback_log: args.overrides.feedback_log.clone(),
+        provenance: crate::provenance::provenance(),
     };
     if !loaded.spec.sweep.is_empty() {
         return run_sweep(&loaded, &options, args.overrides.variant.as_deref());

@@ -5,12 +5,14 @@
 //! causes) and give exit code 1; nothing panics on bad input.
 
 mod aggregate;
+mod dev;
 mod experiment;
 mod inspect;
 mod operate;
 mod overrides;
 mod plan;
 mod plot;
+mod provenance;
 mod solve;
 mod solve_domain;
 
@@ -20,7 +22,11 @@ use clap::{Parser, Subcommand};
 
 /// Competence-aware systems (Basich et al., AAMAS 2020): solve, inspect and run experiments.
 #[derive(Parser)]
-#[command(name = "cas", version)]
+#[command(
+    name = "cas",
+    version = provenance::SHORT_VERSION.as_str(),
+    long_version = provenance::LONG_VERSION.as_str()
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -71,7 +77,11 @@ struct SolveArgs {
 enum Command {
     /// Solve a domain directory's CAS or an explicit model; prints one JSON object.
     Solve(SolveArgs),
-    /// Run an experiment: a bundled one (campus-single, campus-random, av-passing) or a spec.
+    /// Run an experiment: a bundled one or a spec file.
+    #[command(about = format!(
+        "Run an experiment: a bundled one ({}) or a spec file",
+        cas_experiment::spec::builtin_names()
+    ))]
     Experiment(experiment::Args),
     /// Prepare a run directory for a split run: config.ron, manifest.json and jobs.txt (one
     /// `cas experiment … --only-trial K --out DIR` line per trial).
@@ -85,6 +95,31 @@ enum Command {
     /// Run episodes with a person as the human authority (terminal UI), or replay a recorded
     /// feedback log; every answer is logged (docs/operator.md).
     Operate(operate::Args),
+    /// Automation steps of `cargo xtask` that need the project's code.
+    #[command(hide = true)]
+    Dev(dev::Args),
+}
+
+/// The help of an experiment argument, naming the bundled experiments from their one list.
+fn spec_help() -> String {
+    format!(
+        "A bundled experiment ({}) or a spec file (.ron)",
+        cas_experiment::spec::builtin_names()
+    )
+}
+
+/// The lines `main` prints for an error: the error, then each cause that the line before does
+/// not already include (library errors often repeat their source in their own message).
+fn error_lines(e: &anyhow::Error) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if lines.last().is_some_and(|prev| prev.contains(&text)) {
+            continue;
+        }
+        lines.push(text);
+    }
+    lines
 }
 
 fn solve(args: SolveArgs) -> anyhow::Result<()> {
@@ -148,13 +183,17 @@ fn main() -> std::process::ExitCode {
         Command::Plot(args) => plot::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Operate(args) => operate::run(args),
+        Command::Dev(args) => dev::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
-            for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+            for (k, line) in error_lines(&e).iter().enumerate() {
+                if k == 0 {
+                    eprintln!("error: {line}");
+                } else {
+                    eprintln!("  caused by: {line}");
+                }
             }
             std::process::ExitCode::FAILURE
         }

@@ -2,7 +2,7 @@
 //!
 //! The experiment layer of `cas`: a domain directory loaded into a whole CAS
 //! ([`bundle::DomainBundle`]), experiment specifications ([`spec`]), and the runner that repeats
-//! the learning loop over seeded, parallel trials and writes a run directory ([`run`]).
+//! the learning loop over seeded, parallel trials and writes a run directory ([`mod@run`]).
 //!
 //! # Design decisions
 //! - Every file of a domain directory is parsed by its owner crate; this crate only decides which
@@ -22,6 +22,7 @@ mod progress;
 pub mod run;
 pub mod rundir;
 pub mod spec;
+pub mod suggest;
 pub mod sweep;
 
 pub use bundle::{BundleError, Domain, DomainBundle, Problem};
@@ -31,6 +32,7 @@ pub use run::{
     RunError, RunMode, RunOptions, RunSummary, SolveMs, SolveTimings, TrialSeeds, level_table,
     plan, run,
 };
+pub use rundir::{GitInfo, Provenance};
 pub use spec::{
     CompetenceSpec, ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant,
 };

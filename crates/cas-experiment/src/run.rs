@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::bundle::{Domain, DomainBundle};
 use crate::progress::{Progress, ProgressMode};
-use crate::rundir::{self, GitInfo, RunDirError, RunLock, Utc, write_atomic};
+use crate::rundir::{self, GitInfo, Provenance, RunDirError, RunLock, Utc, write_atomic};
 use crate::spec::{CompetenceSpec, ExperimentSpec, LoadedSpec, SpecError, SpecOrigin, TaskSpec};
 
 /// The streams of trial K: `3K + AGENT_STREAM` etc.
@@ -97,6 +97,9 @@ pub struct RunOptions {
     /// A feedback log every trial's agent learns from first (the spec's `feedback_log`; the
     /// path as given, relative to the working directory).
     pub feedback_log: Option<PathBuf>,
+    /// The binary's provenance, recorded in `manifest.json` (the caller's; this crate does not
+    /// look at the working directory's repository or the PATH's compiler).
+    pub provenance: Provenance,
 }
 
 impl RunOptions {
@@ -209,6 +212,10 @@ pub enum RunError {
     /// The run would need more memory than the system has ([`crate::limits`]).
     #[error("{0}")]
     Memory(String),
+    /// The command-line overrides (`--trials`, `--kappa`, `--human-epsilon`, …) make the spec
+    /// invalid; the problems are the command line's, so no spec file location is given.
+    #[error("after the command-line overrides: {}", .0.join("; "))]
+    Overrides(Vec<String>),
     /// Several trials failed; every failure, in trial order.
     #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
     Trials(Vec<RunError>),
@@ -902,10 +909,12 @@ struct Manifest<'a> {
     quick: bool,
     rng: &'static str,
     trial_seeds: Vec<TrialSeeds>,
-    git: Option<GitInfo>,
-    cas_version: &'static str,
-    rustc: Option<String>,
-    target: String,
+    git: Option<&'a GitInfo>,
+    cas_version: Option<&'a str>,
+    rustc: Option<&'a str>,
+    target: Option<&'a str>,
+    build_profile: Option<&'a str>,
+    features: &'a [String],
     threads: usize,
     argv: &'a [String],
     status: &'static str,
@@ -1007,15 +1016,6 @@ fn is_unstarted(dir: &Path) -> Result<bool, RunError> {
     Ok(true)
 }
 
-fn spec_error(loaded: &LoadedSpec, message: String) -> RunError {
-    RunError::Spec(SpecError::Invalid(vec![cas_domain::FileError {
-        file: loaded.source_name(),
-        line: 0,
-        column: 0,
-        message,
-    }]))
-}
-
 /// A run directory with its inputs, `config.ron` and first manifest written.
 struct Prepared {
     spec: ExperimentSpec,
@@ -1038,10 +1038,7 @@ fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<Prepared, Ru
     let spec = options.resolve(&loaded.spec);
     let problems = spec.override_problems();
     if !problems.is_empty() {
-        return Err(spec_error(
-            loaded,
-            format!("after the command-line overrides: {}", problems.join("; ")),
-        ));
+        return Err(RunError::Overrides(problems));
     }
     if let RunMode::OnlyTrial(k) = options.mode
         && k >= spec.trials
@@ -1186,10 +1183,12 @@ fn manifest<'a>(
         trial_seeds: (0..spec.trials)
             .map(|k| TrialSeeds::of(spec.seed, k))
             .collect(),
-        git: rundir::git_info(Path::new(".")),
-        cas_version: env!("CARGO_PKG_VERSION"),
-        rustc: rundir::rustc_version(),
-        target: rundir::target(),
+        git: options.provenance.git.as_ref(),
+        cas_version: options.provenance.version.as_deref(),
+        rustc: options.provenance.rustc.as_deref(),
+        target: options.provenance.target.as_deref(),
+        build_profile: options.provenance.profile.as_deref(),
+        features: &options.provenance.features,
         threads,
         argv: &options.argv,
         status,
