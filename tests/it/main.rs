@@ -7,3 +7,4 @@ mod fuzz_corpus;
 mod mutations;
 mod ron_files;
 mod solver;
+mod solver_layers;

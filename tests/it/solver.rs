@@ -13,7 +13,7 @@ const TREW: &str = "0 0 0 1\n0 0 1 1\n0 1 2 5\n1 0 0 1\n1 0 2 1\n1 1 0 1\n";
 fn storm_checked_example_from_explicit_files() {
     let mdp = ExplicitMdp::parse(TRA, LAB, Some(TREW), "goal", &FileNames::default()).unwrap();
     let m = SparseSsp::compile(&mdp).unwrap();
-    assert_eq!((m.n_states(), m.n_choices(), m.n_transitions()), (3, 4, 6));
+    assert_eq!((m.n_states(), m.n_rows(), m.n_transitions()), (3, 4, 6));
     for method in Method::ALL {
         let sol = solve(&m, &SolverConfig::new(method, 1e-10)).unwrap();
         let want = [10.0 / 3.0, 4.0 / 3.0, 0.0];

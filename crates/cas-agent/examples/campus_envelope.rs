@@ -49,7 +49,7 @@ fn main() {
         "campus CAS: {} states, {} rows; {method} {precision:e}, {reps} cold solves each; \
          exact V(s0) = {:.9}",
         model.n_states(),
-        model.n_choices(),
+        model.n_rows(),
         exact.value(s0)
     );
     for envelope in [Envelope::All, Envelope::Greedy] {
@@ -67,8 +67,8 @@ fn main() {
             "{envelope:>9}: min {min:.3} ms, median {med:.3} ms; iterated {} states / {} rows, \
              {} envelope solves, {solved} states with a value; V(s0) = {:.9}, |error| {err:.1e}, \
              proven bound {:.1e}",
-            sol.stats.work_states,
-            sol.stats.work_rows,
+            sol.stats.quotient_states,
+            sol.stats.quotient_rows,
             sol.stats.envelope_solves,
             sol.value(s0),
             sol.precision_bound

@@ -12,7 +12,9 @@ mod common;
 use std::time::Instant;
 
 use cas_compose::Cas;
-use cas_solver::{Method, Solution, SolverConfig, SparseSsp, WarmStart, solve, solve_warm};
+use cas_solver::{
+    Method, Solution, SolveCache, SolverConfig, SparseSsp, WarmStart, solve, solve_cached,
+};
 use common::{BundledCampus, stats};
 
 fn main() {
@@ -49,7 +51,8 @@ fn main() {
     let (mut iters, mut worst, mut worst_bound) = (0, 0.0f64, 0.0f64);
     let mut prev = cold[0].clone();
     model.refill(&cas[0]).unwrap();
-    solve(&model, &solver).unwrap();
+    let mut cache = SolveCache::new();
+    solve_cached(&model, &solver, &WarmStart::default(), &mut cache).unwrap();
     for i in 1..=reps {
         let k = i % 2;
         model.refill(&cas[k]).unwrap();
@@ -58,7 +61,7 @@ fn main() {
             policy: Some(&prev.policy),
         };
         let t = Instant::now();
-        let sol = solve_warm(&model, &solver, &warm).unwrap();
+        let sol = solve_cached(&model, &solver, &warm, &mut cache).unwrap();
         warm_ms.push(1e3 * t.elapsed().as_secs_f64());
         iters = sol.iterations;
         let err = (sol.values.iter().zip(&exact[k].values))
@@ -80,7 +83,7 @@ fn main() {
          median {cmed:.3} ms ({} iterations); warm min {wmin:.3} ms, median {wmed:.3} ms \
          ({iters} iterations); warm error ≤ {worst:.2e}, proven bounds ≤ {worst_bound:.2e}",
         model.n_states(),
-        model.n_choices(),
+        model.n_rows(),
         cold[0].iterations,
     );
 }

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use cas_agent::{Agent, AgentConfig, AuthorsKappaUpdate, Exploration, GatedScope, estimator_for};
 use cas_compose::Cas;
-use cas_solver::{Method, SolverConfig, SparseSsp, WarmStart, solve, solve_warm};
+use cas_solver::{Method, SolveCache, SolverConfig, SparseSsp, WarmStart, solve, solve_cached};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
@@ -92,7 +92,7 @@ fn main() {
         }
         let refill_ms = 1e3 * t.elapsed().as_secs_f64() / reps as f64;
         model.refill(&cas_a).unwrap();
-        // Cold: a model never solved before (a clone carries no cached solver structure).
+        // Cold: a solve without cached solver structure.
         let mut cold_secs = 0.0;
         let mut cold = solve(&model.clone(), &solver).unwrap();
         for _ in 0..reps {
@@ -103,8 +103,9 @@ fn main() {
         }
         let cold_ms = 1e3 * cold_secs / reps as f64;
         // Warm: as an episode start does it, a refill (not timed here) of the model solved
-        // before, then a solve from the previous solution.
-        solve(&model, &solver).unwrap();
+        // before, then a solve from the previous solution with the structure cached then.
+        let mut cache = SolveCache::new();
+        solve_cached(&model, &solver, &WarmStart::default(), &mut cache).unwrap();
         let warm = WarmStart {
             values: Some(&cold.values),
             policy: Some(&cold.policy),
@@ -114,7 +115,7 @@ fn main() {
         for _ in 0..reps {
             model.refill(&cas_b).unwrap();
             let t = Instant::now();
-            again = Some(solve_warm(&model, &solver, &warm).unwrap());
+            again = Some(solve_cached(&model, &solver, &warm, &mut cache).unwrap());
             warm_secs += t.elapsed().as_secs_f64();
         }
         let again = again.expect("reps > 0");
@@ -124,7 +125,7 @@ fn main() {
              {refill_ms:.2} ms, cold solve {cold_ms:.2} ms ({} iterations), warm solve after a \
              λ change {warm_ms:.2} ms ({} iterations)",
             model.n_states(),
-            model.n_choices(),
+            model.n_rows(),
             cold.iterations,
             again.iterations,
         );

@@ -5,7 +5,9 @@ use std::time::Instant;
 use cas_autonomy::{AutonomyProfile, Level};
 use cas_compose::Cas;
 use cas_domain::{ActionId, Ssp, StateId, Successor};
-use cas_solver::{Solution, SolverConfig, SparseSsp, WarmStart, solve_warm};
+use cas_solver::{
+    Solution, SolveCache, SolverConfig, SparseSsp, WarmStart, solve_cached, solve_warm,
+};
 
 use crate::AgentError;
 
@@ -92,6 +94,8 @@ impl Ssp for Rooted<'_, '_> {
 #[derive(Clone, Debug)]
 struct Compiled {
     model: SparseSsp,
+    /// The solver's structure for `model`, kept across refills.
+    cache: SolveCache,
     /// κ the model was compiled for (its action sets).
     kappa: AutonomyProfile,
     /// The goal mask over domain states (the pattern of goal rows).
@@ -186,15 +190,15 @@ impl Planner {
             })?;
             self.compiled = Some(Compiled {
                 model,
+                cache: SolveCache::new(),
                 kappa: kappa.clone(),
                 goals: goals.clone(),
             });
         }
-        let model = &self
+        let compiled = self
             .compiled
-            .as_ref()
-            .expect("both branches above leave `self.compiled` set")
-            .model;
+            .as_mut()
+            .expect("both branches above leave `self.compiled` set");
         let hit = self.warm.iter().position(|w| w.goals == goals);
         let hint = hit.map(|k| &self.warm[k]);
         let warm = WarmStart {
@@ -202,10 +206,13 @@ impl Planner {
             policy: hint.map(|w| w.policy.as_slice()),
         };
         let started = Instant::now();
-        let solution = solve_warm(model, cfg, &warm).map_err(|source| AgentError::Solve {
-            context: context.to_string(),
-            source,
-        })?;
+        let solution =
+            solve_cached(&compiled.model, cfg, &warm, &mut compiled.cache).map_err(|source| {
+                AgentError::Solve {
+                    context: context.to_string(),
+                    source,
+                }
+            })?;
         let seconds = started.elapsed().as_secs_f64();
         match hit {
             Some(k) => {

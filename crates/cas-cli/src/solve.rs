@@ -86,7 +86,7 @@ pub fn run(tra: &Path, opts: &ExplicitSolve) -> anyhow::Result<()> {
             "initial_state": model.initial_state().index(),
             "initial_value": sol.value(model.initial_state()),
             "n_states": model.n_states(),
-            "n_choices": model.n_choices(),
+            "n_choices": model.n_rows(),
             "n_transitions": model.n_transitions(),
             "file_choices": mdp.n_choices(),
             "file_transitions": mdp.n_transitions(),
@@ -100,7 +100,7 @@ pub fn run(tra: &Path, opts: &ExplicitSolve) -> anyhow::Result<()> {
             "solved_states": sol.envelope.as_ref().map_or(model.n_states(), |e| {
                 e.iter().filter(|&&b| b).count()
             }),
-            "work_states": sol.stats.work_states,
+            "work_states": sol.stats.quotient_states,
         });
         Ok((report, sol.values))
     })?;

@@ -13,7 +13,7 @@ use std::time::Instant;
 use cas_compose::{Cas, CasParts};
 use cas_experiment::DomainBundle;
 use cas_feedback::FeedbackProfile;
-use cas_solver::{Method, SolverConfig, SparseSsp, WarmStart, solve, solve_warm};
+use cas_solver::{Method, SolveCache, SolverConfig, SparseSsp, WarmStart, solve_cached};
 
 fn median_ms(mut xs: Vec<f64>) -> f64 {
     xs.sort_by(f64::total_cmp);
@@ -58,8 +58,9 @@ fn main() -> anyhow::Result<()> {
         let t = Instant::now();
         let mut m = SparseSsp::compile(&cas_a)?;
         compile.push(t.elapsed().as_secs_f64());
+        let mut cache = SolveCache::new();
         let t = Instant::now();
-        let first = solve(&m, &solver)?;
+        let first = solve_cached(&m, &solver, &WarmStart::default(), &mut cache)?;
         cold.push(t.elapsed().as_secs_f64());
         cold_iters = first.iterations;
         let t = Instant::now();
@@ -70,7 +71,7 @@ fn main() -> anyhow::Result<()> {
             policy: Some(&first.policy),
         };
         let t = Instant::now();
-        let again = solve_warm(&m, &solver, &start)?;
+        let again = solve_cached(&m, &solver, &start, &mut cache)?;
         warm.push(t.elapsed().as_secs_f64());
         warm_iters = again.iterations;
         model = Some(m);
@@ -82,7 +83,7 @@ fn main() -> anyhow::Result<()> {
             "dir": dir,
             "domain_states": dm.n_states(),
             "cas_states": m.n_states(),
-            "rows": m.n_choices(),
+            "rows": m.n_rows(),
             "nonzeros": m.n_transitions(),
             "reps": reps,
             "compose_ms": median_ms(compose),

@@ -214,7 +214,7 @@ pub fn solve_domain(
     Ok(SolveReport {
         initial_value: sol.value(model.initial_state()),
         n_states: model.n_states(),
-        n_choices: model.n_choices(),
+        n_choices: model.n_rows(),
         n_transitions: model.n_transitions(),
         method: sol.method.name().to_string(),
         iterations: sol.iterations,
@@ -226,6 +226,6 @@ pub fn solve_domain(
             .envelope
             .as_ref()
             .map_or(model.n_states(), |e| e.iter().filter(|&&b| b).count()),
-        work_states: sol.stats.work_states,
+        work_states: sol.stats.quotient_states,
     })
 }

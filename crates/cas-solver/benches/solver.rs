@@ -5,8 +5,8 @@
 //! - `sweep`: one parallel Jacobi Bellman sweep (`SparseSsp::bellman_sweep`), throughput in
 //!   bytes moved (12·nnz + 16·rows + 24·states), 1 and 2 threads;
 //! - `solve`: whole solves by method, size and thread count;
-//! - `warm`: re-solve after a 1% change of every probability: cold (a never-solved model) vs
-//!   warm (right after `refill`, from the previous solution);
+//! - `warm`: re-solve after a 1% change of every probability: cold (no structure cache) vs
+//!   warm (right after `refill`, from the previous solution, with a `SolveCache`);
 //! - `envelope`: full against LAO* envelope solves (`Envelope::Greedy`) on a grid started near
 //!   and far from the goal.
 
@@ -14,7 +14,8 @@ use std::cell::RefCell;
 use std::hint::black_box;
 
 use cas_solver::{
-    Envelope, Method, SolverConfig, SparseSsp, Unreachable, WarmStart, solve, solve_warm,
+    Envelope, Method, SolveCache, SolverConfig, SparseSsp, Unreachable, WarmStart, solve,
+    solve_cached,
 };
 use cas_ssp::generate::{GridWorld, Perturbed, RandomMdp, StartAt};
 use cas_ssp::{Ssp, StateId};
@@ -86,7 +87,7 @@ fn sweep(c: &mut Criterion) {
     g.sample_size(20);
     for n in grid_sizes() {
         let m = SparseSsp::compile(&GridWorld::square(n)).unwrap();
-        let bytes = 12 * m.n_transitions() + 16 * m.n_choices() + 24 * m.n_states();
+        let bytes = 12 * m.n_transitions() + 16 * m.n_rows() + 24 * m.n_states();
         g.throughput(Throughput::Bytes(bytes as u64));
         let v = vec![1.0; m.n_states()];
         let mut out = vec![0.0; m.n_states()];
@@ -100,7 +101,7 @@ fn sweep(c: &mut Criterion) {
         }
     }
     let m = SparseSsp::compile(&RandomMdp::generate(100_000, 4, 4, 1)).unwrap();
-    let bytes = 12 * m.n_transitions() + 16 * m.n_choices() + 24 * m.n_states();
+    let bytes = 12 * m.n_transitions() + 16 * m.n_rows() + 24 * m.n_states();
     g.throughput(Throughput::Bytes(bytes as u64));
     let v = vec![1.0; m.n_states()];
     let mut out = vec![0.0; m.n_states()];
@@ -185,6 +186,7 @@ fn warm(c: &mut Criterion) {
             }
         };
         let new = RefCell::new(new);
+        let cache = RefCell::new(SolveCache::new());
         refill(&mut new.borrow_mut());
         for method in [
             Method::IntervalIteration,
@@ -200,23 +202,23 @@ fn warm(c: &mut Criterion) {
                 values: Some(&prev.values),
                 policy: Some(&prev.policy),
             };
-            // Cold: a model that was never solved (a clone carries no cached structure).
+            // Cold: without cached structure.
             g.bench_function(format!("{name}_{}_cold", method.name()), |bench| {
-                bench.iter_batched(
-                    || new.borrow().clone(),
-                    |m| p.install(|| black_box(solve(&m, &cfg).unwrap())),
-                    BatchSize::LargeInput,
-                )
+                let m = new.borrow();
+                let m: &SparseSsp = &m;
+                bench.iter(|| p.install(|| black_box(solve(m, &cfg).unwrap())))
             });
             // Warm: as an agent does it, right after a refill (not timed) of a model solved
-            // before, from the previous solution.
+            // before, from the previous solution, with the structure cached then.
             g.bench_function(format!("{name}_{}_warm", method.name()), |bench| {
                 bench.iter_batched(
                     || refill(&mut new.borrow_mut()),
                     |()| {
                         let m = new.borrow();
                         let m: &SparseSsp = &m;
-                        p.install(|| black_box(solve_warm(m, &cfg, &hint).unwrap()))
+                        let mut cache = cache.borrow_mut();
+                        let cache: &mut SolveCache = &mut cache;
+                        p.install(|| black_box(solve_cached(m, &cfg, &hint, cache).unwrap()))
                     },
                     BatchSize::PerIteration,
                 )
@@ -226,8 +228,8 @@ fn warm(c: &mut Criterion) {
     g.finish();
 }
 
-/// Full against LAO* envelope solves (`Envelope::Greedy`), cold (a never-solved clone per
-/// iteration, so neither uses the structure cache), on a 100×100 grid started 4 moves from
+/// Full against LAO* envelope solves (`Envelope::Greedy`), cold (without a structure
+/// cache), on a 100×100 grid started 4 moves from
 /// the goal (with and without slip) and in the far corner.
 fn envelope(c: &mut Criterion) {
     let mut g = c.benchmark_group("envelope");
@@ -256,11 +258,7 @@ fn envelope(c: &mut Criterion) {
                 ..SolverConfig::new(Method::IntervalIteration, 1e-6)
             };
             g.bench_function(format!("{name}_{envelope}_2t"), |bench| {
-                bench.iter_batched(
-                    || m.clone(),
-                    |fresh| p.install(|| black_box(solve(&fresh, &cfg).unwrap())),
-                    BatchSize::LargeInput,
-                )
+                bench.iter(|| p.install(|| black_box(solve(&m, &cfg).unwrap())))
             });
         }
     }

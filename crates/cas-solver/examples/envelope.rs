@@ -42,7 +42,7 @@ fn main() {
         "grid {side}×{side} (slip {slip}), start {dist} ({} states, {} rows), {reps} cold \
          solves each, interval iteration 1e-6",
         model.n_states(),
-        model.n_choices()
+        model.n_rows()
     );
     let mut v = Vec::new();
     for envelope in [Envelope::All, Envelope::Greedy] {
@@ -68,8 +68,8 @@ fn main() {
             "{envelope:>9}: min {:.3} ms; iterated {} states / {} rows, {} envelope solves, \
              {} sweeps, {solved} states with a value; V(s0) = {:.9} ± {:.1e}",
             1e3 * best,
-            sol.stats.work_states,
-            sol.stats.work_rows,
+            sol.stats.quotient_states,
+            sol.stats.quotient_rows,
             sol.stats.envelope_solves,
             sol.iterations,
             sol.value(s0),

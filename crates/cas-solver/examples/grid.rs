@@ -40,12 +40,12 @@ fn main() {
             "{} {} states, {} rows, {} transitions; compile {:.3}s; {threads} threads",
             if random { "random" } else { "grid" },
             m.n_states(),
-            m.n_choices(),
+            m.n_rows(),
             m.n_transitions(),
             t.elapsed().as_secs_f64()
         );
         // One Jacobi sweep: bytes ≈ 12·nnz + 16·rows + 24·states.
-        let bytes = 12 * m.n_transitions() + 16 * m.n_choices() + 24 * m.n_states();
+        let bytes = 12 * m.n_transitions() + 16 * m.n_rows() + 24 * m.n_states();
         let v = vec![0.0; m.n_states()];
         let mut out = vec![0.0; m.n_states()];
         m.bellman_sweep(&v, &mut out);

@@ -2,13 +2,16 @@
 //! counters: `cargo run --release -p cas-solver --example warm -- [N] [REPS]`.
 //!
 //! The change is the one of the `warm` bench (each probability × 1.01 or × 0.99 by a fixed
-//! pseudo-random sign, renormalised). "cold" solves a clone of the changed model (no cached
-//! structure), "warm" the changed model right after a `refill`, from the previous solution.
+//! pseudo-random sign, renormalised). "cold" solves the changed model without cached
+//! structure, "warm" right after a `refill`, from the previous solution, with the structure
+//! in a `SolveCache` (as an agent re-solves).
 //! Prints the minimum over REPS runs of each and the warm solve's `Stats`.
 
 use std::time::Instant;
 
-use cas_solver::{Method, SolverConfig, SparseSsp, Unreachable, WarmStart, solve, solve_warm};
+use cas_solver::{
+    Method, SolveCache, SolverConfig, SparseSsp, Unreachable, WarmStart, solve, solve_cached,
+};
 use cas_ssp::Ssp;
 use cas_ssp::generate::{GridWorld, Perturbed, RandomMdp};
 
@@ -25,6 +28,7 @@ fn run<M: Ssp>(name: &str, model: &M, reps: usize) {
     let old = SparseSsp::compile(model).unwrap();
     let mut new = SparseSsp::compile(model).unwrap();
     new.refill(&one_percent(model)).unwrap();
+    let mut cache = SolveCache::new();
     for method in [Method::IntervalIteration, Method::PolicyIteration] {
         let cfg = SolverConfig {
             unreachable: Unreachable::Infinite,
@@ -38,13 +42,12 @@ fn run<M: Ssp>(name: &str, model: &M, reps: usize) {
         let (mut cold, mut warm) = (f64::INFINITY, f64::INFINITY);
         let mut stats = None;
         for _ in 0..reps {
-            let m = new.clone();
             let t = Instant::now();
-            solve(&m, &cfg).unwrap();
+            solve(&new, &cfg).unwrap();
             cold = cold.min(t.elapsed().as_secs_f64());
             new.refill(&one_percent(model)).unwrap();
             let t = Instant::now();
-            let sol = solve_warm(&new, &cfg, &hint).unwrap();
+            let sol = solve_cached(&new, &cfg, &hint, &mut cache).unwrap();
             warm = warm.min(t.elapsed().as_secs_f64());
             stats = Some((sol.iterations, sol.precision_bound, sol.stats));
         }

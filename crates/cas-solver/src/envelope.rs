@@ -32,12 +32,29 @@
 
 use cas_ssp::{ActionId, StateId};
 
-use crate::kernel::{self, Csr};
+mod heuristic;
+mod sub;
+
+use heuristic::ShortestPaths;
+use sub::{Sub, SubBuilder};
+
+use crate::cache::SolveCache;
+use crate::kernel::{self, NONE};
 use crate::model::SparseSsp;
-use crate::qual::{self, NONE, Qualitative, Reverse};
-use crate::solution::Stats;
-use crate::solve::{reachable, solve_warm};
-use crate::{Envelope, Method, Solution, SolveError, SolverConfig, Unreachable, WarmStart};
+use crate::reduction::qualitative::{Qualitative, qualitative};
+use crate::solution::{Solution, SolveError, Stats};
+use crate::solve::solve_quotient;
+use crate::{Envelope, Method, SolverConfig, Unreachable, WarmStart};
+
+/// A sub-model solve: every envelope and the final chain are solved through the quotient
+/// ([`Envelope::All`]), with a cache of their own (each is solved once).
+fn solve_sub(
+    m: &SparseSsp,
+    cfg: &SolverConfig,
+    warm: &WarmStart<'_>,
+) -> Result<Solution, SolveError> {
+    solve_quotient(m, cfg, warm, &mut SolveCache::new())
+}
 
 /// The fewest states one round may expand before the envelope is solved again.
 const MIN_BUDGET: usize = 16;
@@ -69,20 +86,6 @@ struct Lao<'a> {
     /// Per state: the walk that last saw it (a stamp, so walks do not clear a full array).
     seen: Vec<u32>,
     walk: u32,
-}
-
-/// A sub-model built from part of `m`, with the compiled row each of its rows came from.
-struct Sub {
-    model: SparseSsp,
-    row_orig: Vec<u32>,
-}
-
-impl Sub {
-    /// The compiled row of the action `a` of sub-model state `i`.
-    fn orig_row(&self, i: usize, a: Option<ActionId>) -> u32 {
-        a.and_then(|a| self.model.find_row(StateId::new(i), a))
-            .map_or(NONE, |r| self.row_orig[r])
-    }
 }
 
 impl<'a> Lao<'a> {
@@ -235,160 +238,6 @@ impl<'a> Lao<'a> {
     }
 }
 
-/// Assembles a [`SparseSsp`] row by row (entries coalesced and sorted as `compile` does).
-struct SubBuilder {
-    csr: Csr,
-    row_action: Vec<ActionId>,
-    row_orig: Vec<u32>,
-    n: usize,
-}
-
-impl SubBuilder {
-    /// A model of `n` states plus one goal state (index `n`).
-    fn new(n: usize) -> SubBuilder {
-        SubBuilder {
-            csr: Csr {
-                state_row: vec![0],
-                row_nz: vec![0],
-                ..Csr::default()
-            },
-            row_action: Vec::new(),
-            row_orig: Vec::new(),
-            n,
-        }
-    }
-
-    fn row(&mut self, entries: &mut [(u32, f64)], cost: f64, a: ActionId, orig: usize) {
-        // Stable, so duplicates are summed in storage order (reproducible bits).
-        entries.sort_by_key(|e| e.0);
-        let mut i = 0;
-        while i < entries.len() {
-            let (t, mut p) = entries[i];
-            i += 1;
-            while i < entries.len() && entries[i].0 == t {
-                p += entries[i].1;
-                i += 1;
-            }
-            self.csr.col.push(t);
-            self.csr.prob.push(p);
-        }
-        self.csr.row_nz.push(self.csr.col.len());
-        self.csr.cost.push(cost);
-        self.row_action.push(a);
-        self.row_orig.push(orig as u32);
-    }
-
-    fn end_state(&mut self, i: usize) {
-        debug_assert_eq!(self.csr.state_row.len(), i + 1);
-        self.csr.state_row.push(self.csr.cost.len());
-    }
-
-    fn finish(mut self, initial: u32) -> Sub {
-        // The exit: a goal, without rows.
-        self.csr.state_row.push(self.csr.cost.len());
-        let mut goal = vec![false; self.n + 1];
-        goal[self.n] = true;
-        Sub {
-            model: SparseSsp {
-                csr: self.csr,
-                initial: StateId::new(initial as usize),
-                goal,
-                row_action: self.row_action,
-                cache: Default::default(),
-            },
-            row_orig: self.row_orig,
-        }
-    }
-}
-
-/// A heap entry of [`ShortestPaths`]: (distance, state), ordered by distance then state, so
-/// ties break the same way on every run.
-#[derive(PartialEq)]
-struct Entry(f64, u32);
-
-impl Eq for Entry {}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Entry) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
-
-impl Ord for Entry {
-    fn cmp(&self, o: &Entry) -> std::cmp::Ordering {
-        self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))
-    }
-}
-
-/// The deterministic shortest-path cost to the goal over the allowed rows (a row costs its cost
-/// and leads to its cheapest successor), by Dijkstra backward from the goals, run lazily: only
-/// as far as the states asked about, so a start near the goal settles a small ball around it.
-/// It is a lower bound on V*: every trajectory that reaches the goal pays at least the costs
-/// along some path of the support. +∞ for states without an allowed path (not proper).
-struct ShortestPaths {
-    /// Allowed rows by successor: `rows[start[t]..start[t + 1]]`.
-    start: Vec<usize>,
-    rows: Vec<u32>,
-    d: Vec<f64>,
-    done: Vec<bool>,
-    /// A row is relaxed once, from its first settled (hence cheapest) successor.
-    relaxed: Vec<bool>,
-    heap: std::collections::BinaryHeap<std::cmp::Reverse<Entry>>,
-}
-
-impl ShortestPaths {
-    fn new(m: &SparseSsp, q: &Qualitative) -> ShortestPaths {
-        let n = m.n_states();
-        let Reverse { start, rows } = qual::reverse(m, |r| q.allowed[r]);
-        let mut d = vec![f64::INFINITY; n];
-        let mut heap = std::collections::BinaryHeap::new();
-        for s in (0..n).filter(|&s| m.goal[s]) {
-            d[s] = 0.0;
-            heap.push(std::cmp::Reverse(Entry(0.0, s as u32)));
-        }
-        ShortestPaths {
-            start,
-            rows,
-            d,
-            done: vec![false; n],
-            relaxed: vec![false; m.n_choices()],
-            heap,
-        }
-    }
-
-    /// The distance of `t`, settling states until it is final.
-    fn get(&mut self, m: &SparseSsp, q: &Qualitative, t: usize) -> f64 {
-        while !self.done[t] {
-            let Some(std::cmp::Reverse(Entry(du, u))) = self.heap.pop() else {
-                break;
-            };
-            let u = u as usize;
-            if self.done[u] {
-                continue;
-            }
-            self.done[u] = true;
-            for &r in &self.rows[self.start[u]..self.start[u + 1]] {
-                let r = r as usize;
-                if self.relaxed[r] {
-                    continue;
-                }
-                self.relaxed[r] = true;
-                let s = q.owner[r] as usize;
-                let cand = m.csr.cost[r] + du;
-                if !self.done[s] && cand < self.d[s] {
-                    self.d[s] = cand;
-                    self.heap.push(std::cmp::Reverse(Entry(cand, s as u32)));
-                }
-            }
-        }
-        if self.done[t] {
-            self.d[t]
-        } else {
-            f64::INFINITY
-        }
-    }
-}
-
 fn add_stats(acc: &mut Stats, s: &Stats) {
     acc.bound_sweeps += s.bound_sweeps;
     acc.lu_evaluations += s.lu_evaluations;
@@ -420,7 +269,7 @@ fn assemble(
     let mut values = vec![f64::NAN; n];
     let mut mask = vec![false; n];
     let mut policy = vec![None; n];
-    let mut q_vals = vec![f64::NAN; m.n_choices()];
+    let mut q_vals = vec![f64::NAN; m.n_rows()];
     let mut infinite = Vec::new();
     for s in 0..n {
         if m.goal[s] {
@@ -468,8 +317,8 @@ pub(crate) fn solve_greedy(
     warm: &WarmStart<'_>,
 ) -> Result<Solution, SolveError> {
     let n = m.n_states();
-    let scope = reachable(m);
-    let q = qual::qualitative(m, Some(&scope));
+    let scope = m.reachable();
+    let q = qualitative(m, Some(&scope));
     let bad: Vec<StateId> = (0..n)
         .filter(|&s| scope[s] && !m.goal[s] && !q.proper[s])
         .map(StateId::new)
@@ -550,7 +399,7 @@ pub(crate) fn solve_greedy(
             values: Some(&hint_v),
             policy: settled.then_some(&hint_p[..]),
         };
-        let sol = match solve_warm(&sub.model, &sub_cfg, &hints) {
+        let sol = match solve_sub(&sub.model, &sub_cfg, &hints) {
             Ok(sol) => sol,
             Err(SolveError::NotConverged {
                 iterations: it,
@@ -571,8 +420,8 @@ pub(crate) fn solve_greedy(
                     .collect();
                 add_stats(&mut stats, &partial.stats);
                 stats.envelope_solves += 1;
-                stats.work_states = k;
-                stats.work_rows = sub.model.n_choices();
+                stats.quotient_states = k;
+                stats.quotient_rows = sub.model.n_rows();
                 let solved = Solved {
                     states: &states,
                     iterations: iterations + it,
@@ -590,8 +439,8 @@ pub(crate) fn solve_greedy(
         iterations += sol.iterations;
         add_stats(&mut stats, &sol.stats);
         stats.envelope_solves += 1;
-        stats.work_states = k;
-        stats.work_rows = sub.model.n_choices();
+        stats.quotient_states = k;
+        stats.quotient_rows = sub.model.n_rows();
         stats.collapsed_states = sol.stats.collapsed_states;
         env_bound = sol.precision_bound;
         for i in 0..k {
@@ -651,7 +500,7 @@ pub(crate) fn solve_greedy(
         policy: Some(&hint_p),
     };
     // Without a proven upper side the values stay the envelope's and the bound is +∞.
-    let upper: Option<(Vec<f64>, f64)> = match solve_warm(&chain.model, &chain_cfg, &hints) {
+    let upper: Option<(Vec<f64>, f64)> = match solve_sub(&chain.model, &chain_cfg, &hints) {
         Ok(sol) => {
             iterations += sol.iterations;
             add_stats(&mut stats, &sol.stats);
@@ -695,402 +544,4 @@ pub(crate) fn solve_greedy(
 }
 
 #[cfg(test)]
-mod tests {
-    use cas_ssp::generate::{GridWorld, RandomMdp, StartAt, TableSsp};
-    use cas_ssp::{Ssp, StateId};
-    use proptest::prelude::*;
-
-    use crate::{Envelope, Method, Solution, SolveError, SolverConfig, SparseSsp, Unreachable};
-
-    fn cfg(envelope: Envelope, precision: f64) -> SolverConfig {
-        SolverConfig {
-            envelope,
-            unreachable: Unreachable::Infinite,
-            ..SolverConfig::new(Method::IntervalIteration, precision)
-        }
-    }
-
-    /// The non-goal states the returned policy reaches from s₀, asserting on the way that each
-    /// is solved, has a policy, and that the policy reaches the goal with probability 1.
-    fn policy_reach(m: &SparseSsp, sol: &Solution) -> Vec<usize> {
-        let mask = sol.envelope.as_ref().expect("an envelope solve has a mask");
-        let n = m.n_states();
-        let mut seen = vec![false; n];
-        let mut order = vec![m.initial_state().index()];
-        seen[order[0]] = true;
-        let mut edges = Vec::new();
-        let mut head = 0;
-        while head < order.len() {
-            let s = order[head];
-            head += 1;
-            assert!(mask[s], "s{s} is reached but not marked solved");
-            if m.is_goal(StateId::new(s)) || sol.values[s].is_infinite() {
-                continue;
-            }
-            let a = sol.policy[s].unwrap_or_else(|| panic!("s{s} is reached but has no action"));
-            let r = m.find_row(StateId::new(s), a).unwrap();
-            for t in m.successors(r) {
-                edges.push((t.state.index(), s));
-                if !seen[t.state.index()] {
-                    seen[t.state.index()] = true;
-                    order.push(t.state.index());
-                }
-            }
-        }
-        // Proper: every reached state reaches a goal in the policy graph.
-        let mut good: Vec<bool> = (0..n).map(|s| m.is_goal(StateId::new(s))).collect();
-        edges.sort_unstable();
-        let mut queue: Vec<usize> = (0..n).filter(|&s| good[s]).collect();
-        while let Some(t) = queue.pop() {
-            let lo = edges.partition_point(|e| e.0 < t);
-            for &(_, s) in edges[lo..].iter().take_while(|e| e.0 == t) {
-                if !good[s] {
-                    good[s] = true;
-                    queue.push(s);
-                }
-            }
-        }
-        let reached: Vec<usize> = order
-            .into_iter()
-            .filter(|&s| !m.is_goal(StateId::new(s)))
-            .collect();
-        for &s in &reached {
-            assert!(
-                good[s] || sol.values[s].is_infinite(),
-                "the policy is improper at s{s}"
-            );
-        }
-        reached
-    }
-
-    /// The policy takes a row of least Q (within rounding) among the rows with a known Q.
-    fn assert_greedy_on(m: &SparseSsp, sol: &Solution, states: &[usize]) {
-        for &s in states {
-            let rows = m.rows(StateId::new(s));
-            let best = sol.q[rows.clone()]
-                .iter()
-                .copied()
-                .filter(|q| !q.is_nan())
-                .fold(f64::INFINITY, f64::min);
-            let r = m.find_row(StateId::new(s), sol.policy[s].unwrap()).unwrap();
-            let tol = 1e-9 * best.abs().max(1.0) + 2.0 * sol.precision_bound;
-            assert!(sol.q[r] <= best + tol, "s{s}: Q {} > best {best}", sol.q[r]);
-        }
-    }
-
-    /// Envelope and full solve agree within both proven bounds along the policy, and the
-    /// policy is proper and greedy there.
-    fn check_against_full(m: &SparseSsp, precision: f64) -> (Solution, Solution) {
-        let full = crate::solve(m, &cfg(Envelope::All, precision)).unwrap();
-        let lao = crate::solve(m, &cfg(Envelope::Greedy, precision)).unwrap();
-        assert!(
-            lao.precision_bound.is_finite(),
-            "bound {}",
-            lao.precision_bound
-        );
-        let reached = policy_reach(m, &lao);
-        for &s in &reached {
-            let (x, y) = (lao.values[s], full.values[s]);
-            if y.is_infinite() {
-                assert_eq!(x, y);
-                continue;
-            }
-            assert!(
-                (x - y).abs() <= lao.precision_bound + full.precision_bound + 1e-12 * y,
-                "s{s}: {x} vs {y} (bounds {} and {})",
-                lao.precision_bound,
-                full.precision_bound
-            );
-        }
-        assert_greedy_on(m, &lao, &reached);
-        (lao, full)
-    }
-
-    fn storm_example() -> TableSsp {
-        TableSsp {
-            rows: vec![
-                vec![(0, 1.0, vec![(0, 0.5), (1, 0.5)]), (1, 5.0, vec![(2, 1.0)])],
-                vec![(0, 1.0, vec![(0, 0.1), (2, 0.9)]), (1, 1.0, vec![(0, 1.0)])],
-                vec![(0, 0.0, vec![(2, 1.0)])],
-            ],
-            goals: vec![2],
-            s0: 0,
-        }
-    }
-
-    #[test]
-    fn the_checked_example_gives_its_exact_values() {
-        let m = SparseSsp::compile(&storm_example()).unwrap();
-        let sol = crate::solve(&m, &cfg(Envelope::Greedy, 1e-10)).unwrap();
-        assert!((sol.values[0] - 10.0 / 3.0).abs() <= 1e-9);
-        assert!((sol.values[1] - 4.0 / 3.0).abs() <= 1e-9);
-        assert!(
-            sol.precision_bound <= 1e-10,
-            "bound {}",
-            sol.precision_bound
-        );
-        assert_eq!(sol.envelope, Some(vec![true, true, true]));
-        assert!(sol.stats.envelope_solves >= 1);
-    }
-
-    #[test]
-    fn a_start_near_the_goal_expands_a_small_part_of_a_grid() {
-        // Without slip the greedy policy reaches only its path; with slip, every state a
-        // chain of slips can reach is in its support, which on a grid is nearly all of it.
-        for (slip, most) in [(0.0, 40), (0.1, 3600)] {
-            let grid = GridWorld {
-                width: 60,
-                height: 60,
-                slip,
-            };
-            // Three steps from the goal (the bottom-right corner).
-            let near = StartAt {
-                model: grid.clone(),
-                initial: StateId::new(60 * 59 + 56),
-            };
-            let m = SparseSsp::compile(&near).unwrap();
-            let (lao, full) = check_against_full(&m, 1e-8);
-            let s0 = m.initial_state().index();
-            assert!((lao.values[s0] - full.values[s0]).abs() <= 1e-7);
-            assert!(lao.values[s0] >= 3.0 && lao.values[s0] < 4.0);
-            assert!(lao.stats.work_states <= most, "{}", lao.stats.work_states);
-            let solved = lao
-                .envelope
-                .as_ref()
-                .unwrap()
-                .iter()
-                .filter(|&&b| b)
-                .count();
-            assert!(solved <= lao.stats.work_states + 1);
-            assert_eq!(
-                lao.values.iter().filter(|v| !v.is_nan()).count(),
-                solved,
-                "values are given exactly at the solved states"
-            );
-            // From the far corner it agrees too.
-            let m = SparseSsp::compile(&grid).unwrap();
-            let (lao, full) = check_against_full(&m, 1e-8);
-            assert!((lao.values[0] - full.values[0]).abs() <= 1e-7);
-        }
-    }
-
-    #[test]
-    fn an_unreachable_goal_is_the_same_error_as_a_reachable_solve() {
-        // s0 → {s1, s2}; s1 reaches the goal s3, s2 is a dead end (loops on itself); s4 is a
-        // dead end that s0 cannot reach.
-        let t = TableSsp {
-            rows: vec![
-                vec![(0, 1.0, vec![(1, 0.5), (2, 0.5)]), (1, 3.0, vec![(1, 1.0)])],
-                vec![(0, 1.0, vec![(3, 1.0)])],
-                vec![(0, 1.0, vec![(2, 1.0)])],
-                vec![],
-                vec![(0, 1.0, vec![(4, 1.0)])],
-            ],
-            goals: vec![3],
-            s0: 0,
-        };
-        let m = SparseSsp::compile(&t).unwrap();
-        let err = |e: Envelope| {
-            let c = SolverConfig {
-                envelope: e,
-                ..SolverConfig::default()
-            };
-            crate::solve(&m, &c).unwrap_err()
-        };
-        let expected = SolveError::GoalUnreachable {
-            states: vec![StateId::new(2)],
-        };
-        assert_eq!(err(Envelope::Greedy), expected);
-        assert_eq!(err(Envelope::Reachable), expected);
-        // Under `Infinite` the risky action is avoided: the other one costs 3 + 1.
-        let sol = crate::solve(&m, &cfg(Envelope::Greedy, 1e-9)).unwrap();
-        assert!((sol.values[0] - 4.0).abs() <= 1e-9);
-        assert_eq!(sol.values[2], f64::INFINITY);
-        assert!(sol.values[4].is_nan());
-        assert_eq!((sol.q[0], sol.q[1]), (f64::INFINITY, 4.0));
-
-        // With s0 itself a dead end: the same error, or +∞ at s0.
-        let dead = TableSsp { s0: 2, ..t };
-        let m = SparseSsp::compile(&dead).unwrap();
-        let c = SolverConfig {
-            envelope: Envelope::Greedy,
-            ..SolverConfig::default()
-        };
-        assert_eq!(
-            crate::solve(&m, &c).unwrap_err(),
-            SolveError::GoalUnreachable {
-                states: vec![StateId::new(2)]
-            }
-        );
-        let sol = crate::solve(&m, &cfg(Envelope::Greedy, 1e-9)).unwrap();
-        assert_eq!(sol.values[2], f64::INFINITY);
-        assert_eq!(sol.policy[2], None);
-    }
-
-    #[test]
-    fn a_goal_start_and_zero_cost_cycles_are_handled() {
-        let goal_start = TableSsp {
-            s0: 2,
-            ..storm_example()
-        };
-        let m = SparseSsp::compile(&goal_start).unwrap();
-        let sol = crate::solve(&m, &cfg(Envelope::Greedy, 1e-9)).unwrap();
-        assert_eq!(sol.values[2], 0.0);
-        assert!(sol.values[0].is_nan());
-        assert_eq!(sol.precision_bound, 0.0);
-        // A zero-cost cycle 0 ↔ 1 with a paid exit from each: V = 2 (exit from 1).
-        let zc = TableSsp {
-            rows: vec![
-                vec![(0, 0.0, vec![(1, 1.0)]), (1, 5.0, vec![(2, 1.0)])],
-                vec![(0, 0.0, vec![(0, 1.0)]), (1, 2.0, vec![(2, 1.0)])],
-                vec![],
-            ],
-            goals: vec![2],
-            s0: 0,
-        };
-        let m = SparseSsp::compile(&zc).unwrap();
-        let (lao, _) = check_against_full(&m, 1e-9);
-        assert!((lao.values[0] - 2.0).abs() <= 1e-9);
-    }
-
-    #[test]
-    fn running_out_of_iterations_is_reported_with_the_partial_envelope() {
-        let m = SparseSsp::compile(&GridWorld {
-            width: 20,
-            height: 20,
-            slip: 0.1,
-        })
-        .unwrap();
-        // Value iteration to a residual far below what the cheap backups leave.
-        let c = SolverConfig {
-            max_iterations: 1,
-            method: Method::ValueIteration,
-            ..cfg(Envelope::Greedy, 1e-13)
-        };
-        match crate::solve(&m, &c) {
-            Err(SolveError::NotConverged { partial, .. }) => {
-                assert_eq!(partial.precision_bound, f64::INFINITY);
-                assert!(partial.envelope.as_ref().unwrap()[0]);
-                assert!(partial.values[0].is_finite());
-            }
-            other => panic!("expected NotConverged, got {other:?}"),
-        }
-    }
-
-    #[test]
-    fn warm_hints_change_the_work_not_the_answer() {
-        let grid = GridWorld {
-            width: 30,
-            height: 30,
-            slip: 0.1,
-        };
-        let m = SparseSsp::compile(&grid).unwrap();
-        let c = cfg(Envelope::Greedy, 1e-9);
-        let cold = crate::solve(&m, &c).unwrap();
-        let full = crate::solve(&m, &cfg(Envelope::All, 1e-9)).unwrap();
-        // Good hints (the full solution) and bad ones (values far too high, no policy).
-        let high = vec![1e6; m.n_states()];
-        for hints in [
-            crate::WarmStart {
-                values: Some(&full.values),
-                policy: Some(&full.policy),
-            },
-            crate::WarmStart {
-                values: Some(&high),
-                policy: None,
-            },
-        ] {
-            let warm = crate::solve_warm(&m, &c, &hints).unwrap();
-            policy_reach(&m, &warm);
-            let bound = warm.precision_bound + cold.precision_bound;
-            assert!((warm.values[0] - cold.values[0]).abs() <= bound + 1e-12);
-        }
-    }
-
-    fn same_bits(x: &Solution, y: &Solution) {
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&x.values), bits(&y.values));
-        assert_eq!(bits(&x.q), bits(&y.q));
-        assert_eq!(x.policy, y.policy);
-        assert_eq!(x.envelope, y.envelope);
-        assert_eq!(x.iterations, y.iterations);
-        assert_eq!(x.precision_bound.to_bits(), y.precision_bound.to_bits());
-        assert_eq!(x.stats, y.stats);
-    }
-
-    proptest! {
-        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
-
-        #[test]
-        fn random_ssps_agree_with_the_full_solve(
-            n in 4usize..150, a in 1usize..4, b in 1usize..5, seed in any::<u64>(),
-            s0 in any::<prop::sample::Index>(), method in 0usize..4
-        ) {
-            let model = RandomMdp::generate(n, a, b, seed);
-            let start = StateId::new(s0.index(model.n_states()));
-            let m = SparseSsp::compile(&StartAt { model, initial: start }).unwrap();
-            let (lao, full) = check_against_full(&m, 1e-10);
-            let x = lao.values[start.index()];
-            let y = full.values[start.index()];
-            prop_assert!((x - y).abs() <= 1e-8 * y.max(1.0), "{} vs {}", x, y);
-            // Every method drives the envelope solves to the same answer.
-            let c = SolverConfig { method: Method::ALL[method], ..cfg(Envelope::Greedy, 1e-10) };
-            let other = crate::solve(&m, &c).unwrap();
-            prop_assert!((other.values[start.index()] - y).abs() <= 1e-8 * y.max(1.0));
-        }
-
-        #[test]
-        fn small_grids_agree_with_the_full_solve(
-            w in 2usize..25, h in 2usize..25, slip in 0.0f64..0.5, s0 in any::<prop::sample::Index>()
-        ) {
-            let grid = GridWorld { width: w, height: h, slip };
-            let start = StateId::new(s0.index(w * h));
-            let m = SparseSsp::compile(&StartAt { model: grid, initial: start }).unwrap();
-            let (lao, full) = check_against_full(&m, 1e-10);
-            let (x, y) = (lao.values[start.index()], full.values[start.index()]);
-            prop_assert!((x - y).abs() <= 1e-8 * y.max(1.0), "{} vs {}", x, y);
-        }
-
-        #[test]
-        fn results_are_bit_identical_for_one_and_two_threads(
-            n in 4usize..200, a in 1usize..4, b in 1usize..5, seed in any::<u64>(),
-            s0 in any::<prop::sample::Index>()
-        ) {
-            let model = RandomMdp::generate(n, a, b, seed);
-            let start = StateId::new(s0.index(model.n_states()));
-            let m = SparseSsp::compile(&StartAt { model, initial: start }).unwrap();
-            let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-            let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-            let c = cfg(Envelope::Greedy, 1e-9);
-            let x = one.install(|| crate::solve(&m, &c)).unwrap();
-            let y = two.install(|| crate::solve(&m, &c)).unwrap();
-            same_bits(&x, &y);
-        }
-    }
-
-    #[test]
-    fn a_larger_grid_is_bit_identical_for_one_and_two_threads() {
-        let grid = GridWorld::square(4_900);
-        let near = StartAt {
-            initial: StateId::new(grid.n_states() - 1 - 3 * grid.width - 3),
-            model: grid,
-        };
-        let m = SparseSsp::compile(&near).unwrap();
-        let one = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let two = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        // Several Gauss–Seidel blocks, so the envelope solves do run in parallel.
-        let c = SolverConfig {
-            gauss_seidel_blocks: 4,
-            ..cfg(Envelope::Greedy, 1e-8)
-        };
-        let x = one.install(|| crate::solve(&m, &c)).unwrap();
-        let y = two.install(|| crate::solve(&m, &c)).unwrap();
-        same_bits(&x, &y);
-    }
-}
+mod tests;

@@ -10,6 +10,11 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
+/// The "no index" sentinel of the `u32` index arrays of every layer above (no layer, no
+/// class, no row, not expanded, unvisited). `u32::MAX` is never a valid index: compiled
+/// models have fewer than 2³² − 1 rows and states.
+pub(crate) const NONE: u32 = u32::MAX;
+
 /// States per parallel task in Jacobi sweeps: big enough to amortise scheduling, small enough
 /// to balance two to a few dozen threads.
 pub(crate) const CHUNK: usize = 4096;

@@ -7,7 +7,7 @@
 //! - **Qualitative first.** States from which no policy reaches the goal with probability 1
 //!   (Storm's Prob0E/Prob1E) are found by graph algorithms, and rows that may lead to them are
 //!   excluded; under [`Unreachable::Infinite`] they get +∞, otherwise the solve fails naming
-//!   them. Zero-cost end components are collapsed, so the reduced model satisfies the
+//!   them. Zero-cost end components are collapsed, so the quotient model satisfies the
 //!   standard SSP assumptions and the Bellman operator has a unique fixed point.
 //! - **Certified.** [`Solution::precision_bound`] is a bound the method proved: by
 //!   construction for interval iteration (the default), by an a-posteriori super/sub-solution
@@ -15,24 +15,28 @@
 //! - **Deterministic.** Every backup is a sequential sum in storage order; the only parallel
 //!   reductions are exact maxima; Gauss–Seidel blocks depend on the model, not on the pool.
 //!   Results are bit-identical for any number of threads.
-//! - **faer is private.** No faer type appears in a public signature (a unit test scans the
-//!   public items of this crate); faer is only used for sparse LU in policy evaluation.
+//! - **faer is private.** No faer type appears in a public signature (the `cas-tests` test
+//!   `architecture::no_faer_type_in_a_public_signature` scans the sources); faer is only used
+//!   for sparse LU in policy evaluation.
+//! - **Layered.** See the README's table: each module imports only from its layer or below.
 
+mod cache;
 mod config;
+mod entry;
 mod envelope;
 mod kernel;
 mod lu;
 mod methods;
 mod model;
-mod qual;
+mod reduction;
 mod solution;
 mod solve;
-mod work;
 
+pub use cache::SolveCache;
 pub use config::{Envelope, Method, ParseNameError, SolverConfig, Unreachable, WarmStart};
-pub use model::{CompileError, ROW_SUM_TOLERANCE, SparseSsp};
+pub use entry::{solve, solve_cached, solve_warm};
+pub use model::{CompileError, SparseSsp};
 pub use solution::{Solution, SolveError, Stats};
-pub use solve::{solve, solve_warm};
 
 #[cfg(test)]
 mod tests;

@@ -1,175 +1,45 @@
 //! The compiled model: CSR over state-action rows, validated once, refillable in place.
 
-use std::fmt;
-use std::ops::Range;
+mod error;
 
-use cas_ssp::{ActionId, Ssp, StateId, Successor};
+use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use cas_ssp::{ActionId, ROW_SUM_TOLERANCE, Ssp, StateId, Successor};
 use rayon::prelude::*;
 
+pub use error::CompileError;
+
 use crate::kernel::{self, Csr};
-
-/// How far a row sum may stray from 1 before [`SparseSsp::compile`] rejects it.
-///
-/// The same default as `cas_ssp::Tolerance`: loose enough for probabilities printed with many
-/// decimals, tight enough to catch a typo. Rows are *not* rescaled: the numbers given are the
-/// numbers solved, so closed-form answers stay exact.
-pub const ROW_SUM_TOLERANCE: f64 = 1e-9;
-
-/// A model rejected by [`SparseSsp::compile`] or [`SparseSsp::refill`].
-///
-/// The first defect found, in state order, is reported; `cas_ssp::check` lists them all.
-#[derive(Clone, Debug, PartialEq)]
-#[non_exhaustive]
-pub enum CompileError {
-    /// The initial state is not a valid state id.
-    InitialStateOutOfRange {
-        /// The offending initial state.
-        state: StateId,
-        /// The number of states.
-        n_states: usize,
-    },
-    /// A non-goal state offers no action.
-    NoActions {
-        /// The state.
-        state: StateId,
-    },
-    /// The actions of a state are not strictly ascending (the [`Ssp`] contract).
-    ActionsNotAscending {
-        /// The state.
-        state: StateId,
-    },
-    /// A successor id is not a valid state.
-    SuccessorOutOfRange {
-        /// The state.
-        state: StateId,
-        /// The action.
-        action: ActionId,
-        /// The offending successor.
-        successor: StateId,
-    },
-    /// A probability is not a finite number in (0, 1] (checked before and after coalescing
-    /// duplicate successors).
-    BadProbability {
-        /// The state.
-        state: StateId,
-        /// The action.
-        action: ActionId,
-        /// The successor.
-        successor: StateId,
-        /// The probability.
-        prob: f64,
-    },
-    /// T(s, a, ·) does not sum to 1 within [`ROW_SUM_TOLERANCE`].
-    RowSum {
-        /// The state.
-        state: StateId,
-        /// The action.
-        action: ActionId,
-        /// The actual sum.
-        sum: f64,
-    },
-    /// A cost is negative or not finite.
-    BadCost {
-        /// The state.
-        state: StateId,
-        /// The action.
-        action: ActionId,
-        /// The cost.
-        cost: f64,
-    },
-    /// The model has more state-action rows or transitions than the solver indexes (2³² − 1
-    /// rows).
-    TooLarge {
-        /// What overflowed.
-        what: &'static str,
-    },
-    /// [`SparseSsp::refill`] was given a model whose states, goals, actions or successor sets
-    /// differ from the compiled ones.
-    PatternChanged {
-        /// The first state whose pattern differs (or `None` if the state count differs).
-        state: Option<StateId>,
-        /// What differs.
-        detail: String,
-    },
-}
-
-impl fmt::Display for CompileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CompileError::InitialStateOutOfRange { state, n_states } => write!(
-                f,
-                "initial state {state} is out of range (the model has {n_states} states)"
-            ),
-            CompileError::NoActions { state } => {
-                write!(f, "state {state} is not a goal and has no action")
-            }
-            CompileError::ActionsNotAscending { state } => write!(
-                f,
-                "the actions of state {state} are not ascending without repeats"
-            ),
-            CompileError::SuccessorOutOfRange {
-                state,
-                action,
-                successor,
-            } => write!(
-                f,
-                "successor {successor} of ({state}, {action}) is out of range"
-            ),
-            CompileError::BadProbability {
-                state,
-                action,
-                successor,
-                prob,
-            } => write!(
-                f,
-                "T({state}, {action}, {successor}) = {prob} is not a probability in (0, 1]"
-            ),
-            CompileError::RowSum { state, action, sum } => write!(
-                f,
-                "T({state}, {action}, ·) sums to {sum}, expected 1 (tolerance {ROW_SUM_TOLERANCE:e})"
-            ),
-            CompileError::BadCost {
-                state,
-                action,
-                cost,
-            } => write!(
-                f,
-                "C({state}, {action}) = {cost} is not a finite non-negative cost"
-            ),
-            CompileError::TooLarge { what } => {
-                write!(f, "the model is too large: {what} exceed 2^32 - 1")
-            }
-            CompileError::PatternChanged {
-                state: Some(state),
-                detail,
-            } => write!(
-                f,
-                "refill needs the same sparsity pattern, but at state {state} {detail}"
-            ),
-            CompileError::PatternChanged {
-                state: None,
-                detail,
-            } => write!(f, "refill needs the same sparsity pattern, but {detail}"),
-        }
-    }
-}
-
-impl std::error::Error for CompileError {}
 
 /// An [`Ssp`] compiled into compressed sparse rows: one row per (non-goal state, action), with
 /// duplicate successors coalesced and sorted by successor id.
 ///
 /// Goal states get no rows; their value is fixed at 0. Row indices are dense in
-/// `0..n_choices()` and the rows of a state are contiguous ([`SparseSsp::rows`]), in the
+/// `0..n_rows()` and the rows of a state are contiguous ([`SparseSsp::rows`]), in the
 /// model's ascending action order.
+///
+/// A clone is the same model: it may share a [`crate::SolveCache`] with the original until
+/// either is refilled.
 #[derive(Clone, Debug)]
 pub struct SparseSsp {
     pub(crate) csr: Csr,
     pub(crate) initial: StateId,
     pub(crate) goal: Vec<bool>,
     pub(crate) row_action: Vec<ActionId>,
-    /// What solves derived from the sparsity pattern, kept across [`SparseSsp::refill`].
-    pub(crate) cache: crate::solve::Cache,
+    /// Which compiled sparsity pattern (and so which structure a solve derives) this is.
+    pub(crate) pattern: u64,
+    /// Which probabilities, costs and initial state this holds; new at every compile and
+    /// refill, so a cache can tell that the numbers changed.
+    pub(crate) numbers: u64,
+}
+
+/// Stamps for [`SparseSsp::pattern`] and [`SparseSsp::numbers`]: unique within the process.
+static STAMPS: AtomicU64 = AtomicU64::new(1);
+
+/// A stamp never handed out before.
+fn new_stamp() -> u64 {
+    STAMPS.fetch_add(1, Ordering::Relaxed)
 }
 
 /// Coalesces `succ` in place: sorted by successor, duplicates summed in the order given.
@@ -313,7 +183,8 @@ impl SparseSsp {
             initial,
             goal,
             row_action,
-            cache: crate::solve::Cache::default(),
+            pattern: new_stamp(),
+            numbers: new_stamp(),
         })
     }
 
@@ -389,7 +260,7 @@ impl SparseSsp {
         self.csr.cost = cost;
         self.csr.prob = prob;
         self.initial = initial;
-        self.cache.numbers_changed();
+        self.numbers = new_stamp();
         Ok(())
     }
 
@@ -399,7 +270,7 @@ impl SparseSsp {
     }
 
     /// The number of state-action rows (goal states have none).
-    pub fn n_choices(&self) -> usize {
+    pub fn n_rows(&self) -> usize {
         self.row_action.len()
     }
 
@@ -518,7 +389,7 @@ impl SparseSsp {
             "q_values: v must have n_states() entries"
         );
         let csr = &self.csr;
-        (0..self.n_choices())
+        (0..self.n_rows())
             .into_par_iter()
             .with_min_len(kernel::CHUNK)
             .map(|r| {
@@ -532,9 +403,46 @@ impl SparseSsp {
         self.csr.row_nz[r]..self.csr.row_nz[r + 1]
     }
 
+    /// A model assembled from parts that are valid by construction (the greedy envelope's
+    /// sub-models), with new stamps.
+    pub(crate) fn from_parts(
+        csr: Csr,
+        initial: StateId,
+        goal: Vec<bool>,
+        row_action: Vec<ActionId>,
+    ) -> SparseSsp {
+        SparseSsp {
+            csr,
+            initial,
+            goal,
+            row_action,
+            pattern: new_stamp(),
+            numbers: new_stamp(),
+        }
+    }
+
+    /// The states reachable from s₀ under some policy.
+    pub(crate) fn reachable(&self) -> Vec<bool> {
+        let mut seen = vec![false; self.n_states()];
+        let s0 = self.initial.index();
+        seen[s0] = true;
+        let mut stack = vec![s0];
+        while let Some(s) = stack.pop() {
+            for r in self.csr.rows(s) {
+                for &t in &self.csr.col[self.nz(r)] {
+                    if !seen[t as usize] {
+                        seen[t as usize] = true;
+                        stack.push(t as usize);
+                    }
+                }
+            }
+        }
+        seen
+    }
+
     /// The state owning each row.
     pub(crate) fn row_states(&self) -> Vec<u32> {
-        let mut owner = vec![0u32; self.n_choices()];
+        let mut owner = vec![0u32; self.n_rows()];
         for s in 0..self.n_states() {
             let rows = self.csr.state_row[s]..self.csr.state_row[s + 1];
             owner[rows].fill(s as u32);
@@ -562,7 +470,7 @@ mod tests {
         };
         let m = SparseSsp::compile(&t).unwrap();
         assert_eq!(m.n_states(), 2);
-        assert_eq!(m.n_choices(), 1);
+        assert_eq!(m.n_rows(), 1);
         assert_eq!(m.n_transitions(), 2);
         let succ: Vec<(usize, f64)> = m.successors(0).map(|t| (t.state.index(), t.prob)).collect();
         assert_eq!(succ, vec![(0, 0.5), (1, 0.5)]);
@@ -661,7 +569,7 @@ mod tests {
             s0: 0,
         };
         let m = SparseSsp::compile(&t).unwrap();
-        assert_eq!(m.n_choices(), 1);
+        assert_eq!(m.n_rows(), 1);
     }
 
     fn chain(p: f64, c: f64) -> Table {

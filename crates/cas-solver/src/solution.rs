@@ -10,11 +10,11 @@ use crate::Method;
 /// depend on the thread count either).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Stats {
-    /// States of the reduced model that was iterated (finite, non-goal, zero-cost end
+    /// States of the quotient model that was iterated (finite, non-goal, zero-cost end
     /// components collapsed, restricted to the envelope).
-    pub work_states: usize,
-    /// State-action rows of the reduced model.
-    pub work_rows: usize,
+    pub quotient_states: usize,
+    /// State-action rows of the quotient model.
+    pub quotient_rows: usize,
     /// States merged away by collapsing zero-cost end components.
     pub collapsed_states: usize,
     /// Sweeps spent on computing the initial upper bound (interval iteration, value iteration).
@@ -31,8 +31,8 @@ pub struct Stats {
     /// tried before sweeping (0 if it had no policy hint). When they reached the precision,
     /// `iterations` counts them instead of sweeps.
     pub warm_policy_rounds: u64,
-    /// Solves of the envelope (under `Envelope::Greedy`; 0 otherwise). `work_states` and
-    /// `work_rows` are then the expanded states and their rows in the last one.
+    /// Solves of the envelope (under `Envelope::Greedy`; 0 otherwise). `quotient_states`
+    /// and `quotient_rows` are then the expanded states and their rows in the last one.
     pub envelope_solves: u64,
 }
 

@@ -1,105 +1,43 @@
-//! `solve` and `solve_warm`: validation, qualitative precomputation, reduction, the method,
-//! and the expansion of the reduced result back to the compiled model.
-
-use std::fmt;
-use std::sync::{Mutex, TryLockError};
+//! Solving through the quotient: the qualitative analysis and the quotient (from the
+//! [`SolveCache`]), the method, and the expansion of its result back to the compiled model.
+//! [`crate::Envelope::All`] and [`crate::Envelope::Reachable`] solves end here; the greedy
+//! envelope (above this layer) uses it for every envelope it solves.
 
 use cas_ssp::StateId;
 
-use crate::envelope;
-use crate::methods::{self, Outcome, WarmPolicy};
+use crate::cache::{SolveCache, Structure};
+use crate::kernel::NONE;
+use crate::methods::bounds::{
+    cold_upper, policy_upper, shortest_path_lower, warm_lower, warm_upper,
+};
+use crate::methods::interval::interval;
+use crate::methods::policy::policy_iteration;
+use crate::methods::proper::repair;
+use crate::methods::shared::{Outcome, greedy, min_into, q_row, usable};
+use crate::methods::value::{rough_values, value_iteration};
+use crate::methods::warm_policy::{WarmPolicy, warm_policy};
 use crate::model::SparseSsp;
-use crate::qual::{self, NONE, Qualitative};
-use crate::solution::Stats;
-use crate::work::Work;
-use crate::{Envelope, Method, Solution, SolveError, SolverConfig, Unreachable, WarmStart};
+use crate::reduction::quotient::Quotient;
+use crate::solution::{Solution, SolveError, Stats};
+use crate::{Method, SolverConfig, Unreachable, WarmStart};
 
-/// Solves `m` from scratch. See [`solve_warm`].
-pub fn solve(m: &SparseSsp, cfg: &SolverConfig) -> Result<Solution, SolveError> {
-    solve_warm(m, cfg, &WarmStart::default())
-}
-
-/// Solves `m` with `cfg`, starting from the hints in `warm`.
-///
-/// Steps: (1) the qualitative precomputation finds the states with a proper policy (Prob1E)
-/// and the rows that keep the goal reachable with probability 1; other states are an error or
-/// +∞ as `cfg.unreachable` says; (2) zero-cost end components are collapsed, goal columns
-/// dropped and states renumbered backward from the goal; (3) the method runs on that reduced
-/// model; (4) values, Q-values and a proper greedy policy are mapped back.
-///
-/// Runs on the current rayon pool (install a pool to choose the thread count); the result is
-/// bit-identical for any number of threads.
-pub fn solve_warm(
+/// Solves `m` under [`crate::Envelope::All`] or [`crate::Envelope::Reachable`] with the
+/// structure from `cache`; `cfg` and `warm` were validated by the caller.
+pub(crate) fn solve_quotient(
     m: &SparseSsp,
     cfg: &SolverConfig,
     warm: &WarmStart<'_>,
+    cache: &mut SolveCache,
 ) -> Result<Solution, SolveError> {
-    // Called from outside the pool, every parallel loop would be injected into it and waited
-    // for; moving the whole solve onto a worker once makes that one round trip (it matters on
-    // small models such as a CAS, whose loops are mostly a single chunk).
-    if rayon::current_thread_index().is_none() {
-        return rayon::scope(|_| solve_in_pool(m, cfg, warm));
-    }
-    solve_in_pool(m, cfg, warm)
-}
-
-fn solve_in_pool(
-    m: &SparseSsp,
-    cfg: &SolverConfig,
-    warm: &WarmStart<'_>,
-) -> Result<Solution, SolveError> {
-    if !(cfg.precision.is_finite() && cfg.precision > 0.0) {
-        return Err(SolveError::InvalidConfig {
-            reason: format!(
-                "precision must be a positive finite number, got {}",
-                cfg.precision
-            ),
-        });
-    }
-    if cfg.max_iterations == 0 {
-        return Err(SolveError::InvalidConfig {
-            reason: "max_iterations must be at least 1".to_string(),
-        });
-    }
     let n = m.n_states();
-    for (what, len) in [
-        ("values", warm.values.map(<[f64]>::len)),
-        ("policy", warm.policy.map(<[_]>::len)),
-    ] {
-        if let Some(len) = len.filter(|&l| l != n) {
-            return Err(SolveError::InvalidWarmStart {
-                reason: format!("the {what} have {len} entries but the model has {n} states"),
-            });
-        }
-    }
-    if cfg.envelope == Envelope::Greedy {
-        return envelope::solve_greedy(m, cfg, warm);
-    }
-    let mut local = None;
-    let mut guard = match m.cache.0.try_lock() {
-        Ok(g) => Some(g),
-        Err(TryLockError::Poisoned(e)) => Some(e.into_inner()),
-        // Another thread is solving this model: work without the cache.
-        Err(TryLockError::WouldBlock) => None,
-    };
-    let prep: &mut Prepared = match guard.as_deref_mut() {
-        Some(slot) => {
-            let usable = slot.as_deref_mut().is_some_and(|p| p.refresh(m, cfg));
-            if !usable {
-                *slot = Some(Box::new(Prepared::new(m, cfg)));
-            }
-            slot.as_deref_mut().expect("filled above")
-        }
-        None => local.insert(Prepared::new(m, cfg)),
-    };
-    let Prepared {
+    let Structure {
         scope,
         q,
-        w,
-        row_work,
+        quotient: w,
+        row_quotient,
         sp_lower,
         ..
-    } = prep;
+    } = cache.structure(m, cfg);
     let (scope, q, w) = (&*scope, &*q, &*w);
     let in_scope = |s: usize| scope.as_ref().is_none_or(|sc| sc[s]);
     let bad: Vec<StateId> = (0..n)
@@ -110,8 +48,8 @@ fn solve_in_pool(
         return Err(SolveError::GoalUnreachable { states: bad });
     }
     let mut stats = Stats {
-        work_states: w.n(),
-        work_rows: w.csr.n_rows(),
+        quotient_states: w.n(),
+        quotient_rows: w.csr.n_rows(),
         collapsed_states: w.collapsed,
         ..Stats::default()
     };
@@ -125,12 +63,12 @@ fn solve_in_pool(
             .collect()
     });
     let warm_pol: Option<Vec<u32>> = warm.policy.map(|p| {
-        let row_work = row_work.get_or_insert_with(|| {
-            let mut row_work = vec![NONE; m.n_choices()];
+        let row_quotient = row_quotient.get_or_insert_with(|| {
+            let mut row_quotient = vec![NONE; m.n_rows()];
             for (k, &r) in w.row_orig.iter().enumerate() {
-                row_work[r as usize] = k as u32;
+                row_quotient[r as usize] = k as u32;
             }
-            row_work
+            row_quotient
         });
         (0..w.n())
             .map(|c| {
@@ -139,7 +77,7 @@ fn solve_in_pool(
                     .find_map(|&s| {
                         let s = StateId::new(s as usize);
                         let r = m.find_row(s, p[s.index()]?)?;
-                        (row_work[r] != NONE).then_some(row_work[r])
+                        (row_quotient[r] != NONE).then_some(row_quotient[r])
                     })
                     .unwrap_or_else(|| w.attractor()[c])
             })
@@ -147,11 +85,11 @@ fn solve_in_pool(
     });
     let out = run(w, cfg, warm_v, warm_pol, sp_lower, &mut stats)?;
 
-    let policy_work = match out.policy {
+    let policy_quotient = match out.policy {
         Some(p) => p,
         None => {
-            let mut p = methods::greedy(w, &out.values);
-            methods::repair(w, &mut p, |r| methods::q_of(w, r, &out.values));
+            let mut p = greedy(w, &out.values);
+            repair(w, &mut p, |r| q_row(w, r, &out.values));
             p
         }
     };
@@ -173,7 +111,7 @@ fn solve_in_pool(
         }
     }
     let policy = w
-        .expand_policy(m, &q.owner, &policy_work)
+        .expand_policy(m, &q.owner, &policy_quotient)
         .into_iter()
         .map(|r| r.map(|r| m.row_action[r]))
         .collect();
@@ -199,7 +137,7 @@ fn solve_in_pool(
 }
 
 fn run(
-    w: &Work,
+    w: &Quotient,
     cfg: &SolverConfig,
     warm_v: Option<Vec<f64>>,
     warm_pol: Option<Vec<u32>>,
@@ -210,8 +148,8 @@ fn run(
         let _ = stats;
         let mut pol = warm_pol.clone().unwrap_or_else(|| w.attractor().to_vec());
         match &warm_v {
-            Some(v) => methods::repair(w, &mut pol, |r| methods::q_of(w, r, v)),
-            None => methods::repair(w, &mut pol, |r| w.csr.cost[r]),
+            Some(v) => repair(w, &mut pol, |r| q_row(w, r, v)),
+            None => repair(w, &mut pol, |r| w.csr.cost[r]),
         };
         pol
     };
@@ -234,11 +172,11 @@ fn run(
                 let v0 = warm_v.clone().unwrap_or_else(|| vec![0.0; w.n()]);
                 // The evaluation detects an improper policy itself; repairing costs a pass
                 // and is rarely needed, so it is done only then.
-                let mut tried = methods::warm_policy(w, cfg, p.clone(), v0.clone());
+                let mut tried = warm_policy(w, cfg, p.clone(), v0.clone());
                 if matches!(tried, WarmPolicy::Improper) {
                     let mut pol = p.clone();
-                    methods::repair(w, &mut pol, |r| methods::q_of(w, r, &v0));
-                    tried = methods::warm_policy(w, cfg, pol, v0);
+                    repair(w, &mut pol, |r| q_row(w, r, &v0));
+                    tried = warm_policy(w, cfg, pol, v0);
                 }
                 match tried {
                     WarmPolicy::Done(o) => {
@@ -253,29 +191,28 @@ fn run(
                 }
             }
             if let Some((l, u)) = from_warm {
-                let (sp, sweeps) =
-                    sp_lower.get_or_insert_with(|| methods::shortest_path_lower(w, 64));
+                let (sp, sweeps) = sp_lower.get_or_insert_with(|| shortest_path_lower(w, 64));
                 stats.bound_sweeps += *sweeps;
                 let lower: Vec<f64> = l.iter().zip(sp.iter()).map(|(&a, &b)| a.max(b)).collect();
-                return Ok(methods::interval(w, cfg, &lower, &u));
+                return Ok(interval(w, cfg, &lower, &u));
             }
             let pol = proper_start(stats);
-            let Some((mut upper, sweeps)) = methods::policy_upper(w, &pol, cap) else {
+            let Some((mut upper, sweeps)) = policy_upper(w, &pol, cap) else {
                 return Ok(no_bound(cap));
             };
             stats.bound_sweeps += sweeps;
             let mut lower = None;
             if let Some(v) = &warm_v {
-                if let Some(u) = methods::warm_upper(w, v) {
-                    methods::min_into(&mut upper, &u);
+                if let Some(u) = warm_upper(w, v) {
+                    min_into(&mut upper, &u);
                     stats.warm_bounds.1 = true;
                 }
-                lower = methods::warm_lower(w, v);
+                lower = warm_lower(w, v);
                 stats.warm_bounds.0 = lower.is_some();
             }
             // It depends on the pattern and the costs only, so it is kept across refills that
             // leave the costs alone (the sweep count is reported as if it had been rerun).
-            let (sp, sweeps) = sp_lower.get_or_insert_with(|| methods::shortest_path_lower(w, 64));
+            let (sp, sweeps) = sp_lower.get_or_insert_with(|| shortest_path_lower(w, 64));
             let mut sp = sp.clone();
             stats.bound_sweeps += *sweeps;
             if let Some(l) = &lower {
@@ -284,17 +221,17 @@ fn run(
                     *x = x.max(y);
                 }
             }
-            Ok(methods::interval(w, cfg, &sp, &upper))
+            Ok(interval(w, cfg, &sp, &upper))
         }
         Method::ValueIteration | Method::GaussSeidel => {
             let start = match warm_v {
-                Some(v) if methods::usable(&v) => v,
-                _ => match methods::cold_upper(w, cfg, stats) {
+                Some(v) if usable(&v) => v,
+                _ => match cold_upper(w, cfg, stats) {
                     Some(u) => u,
                     None => return Ok(no_bound(cap)),
                 },
             };
-            Ok(methods::value_iteration(
+            Ok(value_iteration(
                 w,
                 cfg,
                 start,
@@ -313,152 +250,18 @@ fn run(
                 // (to a residual of 1e-3·max V) gives a greedy policy that PI finishes in a
                 // few evaluations.
                 let mut pol = w.attractor().to_vec();
-                if let Some((u, sweeps)) = methods::policy_upper(w, w.attractor(), cap) {
+                if let Some((u, sweeps)) = policy_upper(w, w.attractor(), cap) {
                     stats.bound_sweeps += sweeps;
-                    let (v, sweeps) = methods::rough_values(w, u, 1e-3, cap.min(10_000));
+                    let (v, sweeps) = rough_values(w, u, 1e-3, cap.min(10_000));
                     stats.bound_sweeps += sweeps;
-                    pol = methods::greedy(w, &v);
-                    methods::repair(w, &mut pol, |r| methods::q_of(w, r, &v));
+                    pol = greedy(w, &v);
+                    repair(w, &mut pol, |r| q_row(w, r, &v));
                     // Iterative evaluations start there rather than from 0.
                     start = Some(v);
                 }
                 pol
             };
-            methods::policy_iteration(w, cfg, pol, start, stats)
+            policy_iteration(w, cfg, pol, start, stats)
         }
-    }
-}
-
-/// States reachable from s₀ under some policy.
-pub(crate) fn reachable(m: &SparseSsp) -> Vec<bool> {
-    let mut seen = vec![false; m.n_states()];
-    let s0 = m.initial.index();
-    seen[s0] = true;
-    let mut stack = vec![s0];
-    while let Some(s) = stack.pop() {
-        for r in m.csr.rows(s) {
-            for &t in &m.csr.col[m.nz(r)] {
-                if !seen[t as usize] {
-                    seen[t as usize] = true;
-                    stack.push(t as usize);
-                }
-            }
-        }
-    }
-    seen
-}
-
-/// What a solve derives from the sparsity pattern, kept in the model across solves and
-/// [`SparseSsp::refill`]s: the envelope, the qualitative sets and order (Prob1E, allowed rows,
-/// BFS layers), the reduced model's index maps and Gauss–Seidel blocks. The zero-cost end
-/// component collapse also depends on which costs are zero, so the structure is rebuilt when
-/// that pattern changes. After a refill only the numbers of the reduced model are refreshed
-/// (`Work::refill`), in the same order as a fresh build, so results are bit-identical to an
-/// uncached solve.
-pub(crate) struct Prepared {
-    restrict: bool,
-    initial: usize,
-    blocks: usize,
-    scope: Option<Vec<bool>>,
-    q: Qualitative,
-    /// Per compiled row: its cost is 0 (what the collapse depends on).
-    zero: Vec<bool>,
-    w: Work,
-    /// Whether the numbers of `w` are the model's (false after a refill).
-    fresh: bool,
-    /// Compiled row → work row (or [`NONE`]), for mapping warm policies.
-    row_work: Option<Vec<u32>>,
-    /// The shortest-path lower bound of `w` and its sweeps; depends on the costs of `w`.
-    sp_lower: Option<(Vec<f64>, u64)>,
-}
-
-impl Prepared {
-    fn new(m: &SparseSsp, cfg: &SolverConfig) -> Prepared {
-        let restrict = cfg.envelope == Envelope::Reachable;
-        let scope = restrict.then(|| reachable(m));
-        let q = qual::qualitative(m, scope.as_deref());
-        let mecs = qual::zero_cost_mecs(m, &q);
-        let w = Work::build(m, &q, mecs.as_ref(), cfg.gauss_seidel_blocks);
-        Prepared {
-            restrict,
-            initial: m.initial.index(),
-            blocks: cfg.gauss_seidel_blocks,
-            scope,
-            q,
-            zero: m.csr.cost.iter().map(|&c| c == 0.0).collect(),
-            w,
-            fresh: true,
-            row_work: None,
-            sp_lower: None,
-        }
-    }
-
-    /// Makes this current for `m` and `cfg` if the structure still applies; `false` if it
-    /// must be rebuilt (other settings, another initial state for a restricted solve, or a
-    /// changed zero pattern of the costs).
-    fn refresh(&mut self, m: &SparseSsp, cfg: &SolverConfig) -> bool {
-        if self.restrict != (cfg.envelope == Envelope::Reachable)
-            || self.blocks != cfg.gauss_seidel_blocks
-            || (self.restrict && self.initial != m.initial.index())
-        {
-            return false;
-        }
-        if self.fresh {
-            return true;
-        }
-        if self.zero.len() != m.csr.cost.len()
-            || self
-                .zero
-                .iter()
-                .zip(&m.csr.cost)
-                .any(|(&z, &c)| z != (c == 0.0))
-        {
-            return false;
-        }
-        // Decided before anything is rewritten, so a refill cut short cannot leave it stale.
-        let same_costs = (self.w.csr.cost.iter().zip(&self.w.row_orig))
-            .all(|(&c, &r)| c.to_bits() == m.csr.cost[r as usize].to_bits());
-        if !same_costs {
-            self.sp_lower = None;
-        }
-        self.w.refill(m);
-        self.initial = m.initial.index();
-        self.fresh = true;
-        true
-    }
-}
-
-/// The per-model cache of [`Prepared`] structure. Cloning a model gives an empty cache.
-#[derive(Default)]
-pub(crate) struct Cache(Mutex<Option<Box<Prepared>>>);
-
-impl Cache {
-    /// Called by `refill`: the numbers changed, the pattern did not.
-    pub(crate) fn numbers_changed(&mut self) {
-        let slot = self
-            .0
-            .get_mut()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        if let Some(p) = slot.as_deref_mut() {
-            p.fresh = false;
-        }
-    }
-
-    /// Whether a structure is cached (for tests).
-    #[cfg(test)]
-    pub(crate) fn is_filled(&self) -> bool {
-        self.0.lock().is_ok_and(|g| g.is_some())
-    }
-}
-
-impl Clone for Cache {
-    fn clone(&self) -> Cache {
-        Cache::default()
-    }
-}
-
-impl fmt::Debug for Cache {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("Cache")
     }
 }

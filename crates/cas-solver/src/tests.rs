@@ -521,7 +521,7 @@ fn restricting_to_reachable_states_solves_only_those() {
     // Rows 2 and 3 belong to states 3 and 4 (the goal has none).
     assert!(sol.q[2].is_nan() && sol.q[3].is_nan() && !sol.q[1].is_nan());
     assert_eq!(sol.policy, vec![a(0), a(0), None, None, None]);
-    assert_eq!(sol.stats.work_states, 2);
+    assert_eq!(sol.stats.quotient_states, 2);
 }
 
 #[test]
@@ -565,34 +565,6 @@ fn grid_world_methods_agree_and_bounds_hold() {
     }
     assert!(sols[0].precision_bound <= 1e-8);
     assert!(sols[0].stats.bound_sweeps > 0);
-}
-
-/// Every `pub` line of the crate's sources, to check that faer never leaks into the API.
-#[test]
-fn no_faer_type_in_a_public_signature() {
-    let sources = [
-        include_str!("lib.rs"),
-        include_str!("config.rs"),
-        include_str!("model.rs"),
-        include_str!("solution.rs"),
-        include_str!("solve.rs"),
-    ];
-    for src in sources {
-        let mut depth_pub = false;
-        for line in src.lines() {
-            let l = line.trim_start();
-            if l.starts_with("pub ") && !l.starts_with("pub(crate)") {
-                depth_pub = !l.ends_with(';') && !l.ends_with('}');
-                assert!(!l.contains("faer"), "public item mentions faer: {l}");
-            } else if depth_pub && l.starts_with("pub ") {
-                assert!(!l.contains("faer"), "public field mentions faer: {l}");
-            }
-        }
-    }
-    // The modules that form the public API do not import faer at all.
-    for src in sources {
-        assert!(!src.contains("use faer"), "faer imported outside lu.rs");
-    }
 }
 
 fn proper_random(n: usize, a: usize, b: usize, seed: u64) -> (SparseSsp, Vec<Solution>) {
@@ -718,11 +690,18 @@ fn the_cached_structure_is_kept_across_refills_and_gives_identical_results() {
         slip: 0.1,
     };
     let mut m = SparseSsp::compile(&grid).unwrap();
-    assert!(!m.cache.is_filled());
-    let first = solve(&m, &SolverConfig::default()).unwrap();
-    assert!(m.cache.is_filled());
-    // A clone starts without a cache.
-    assert!(!m.clone().cache.is_filled());
+    let mut cache = SolveCache::new();
+    assert!(cache.is_empty());
+    let first = solve_cached(
+        &m,
+        &SolverConfig::default(),
+        &WarmStart::default(),
+        &mut cache,
+    )
+    .unwrap();
+    assert!(!cache.is_empty());
+    // A clone starts empty.
+    assert!(cache.clone().is_empty());
     let warm = WarmStart {
         values: Some(&first.values),
         policy: Some(&first.policy),
@@ -738,7 +717,7 @@ fn the_cached_structure_is_kept_across_refills_and_gives_identical_results() {
         for method in Method::ALL {
             let c = cfg(method, 1e-8);
             for hint in [WarmStart::default(), warm] {
-                let x = solve_warm(&m, &c, &hint).unwrap();
+                let x = solve_cached(&m, &c, &hint, &mut cache).unwrap();
                 let y = solve_warm(&fresh, &c, &hint).unwrap();
                 assert_same(&x, &y, &format!("{method}, eps {eps}, cost ×{cost}"));
             }
@@ -758,7 +737,7 @@ fn the_cached_structure_is_kept_across_refills_and_gives_identical_results() {
     .unwrap();
     for c in [restricted, SolverConfig::default()] {
         assert_same(
-            &solve(&m, &c).unwrap(),
+            &solve_cached(&m, &c, &WarmStart::default(), &mut cache).unwrap(),
             &solve(&fresh, &c).unwrap(),
             "settings",
         );
@@ -779,11 +758,13 @@ fn refill_with_a_changed_zero_cost_pattern_rebuilds_the_collapse() {
         s0: 2,
     };
     let mut m = SparseSsp::compile(&table(0.0)).unwrap();
+    let mut cache = SolveCache::new();
     for c in [0.0, 0.5, 0.0, 0.25, 0.0] {
         m.refill(&table(c)).unwrap();
         let fresh = SparseSsp::compile(&table(c)).unwrap();
         for method in Method::ALL {
-            let x = solve(&m, &cfg(method, 1e-9)).unwrap();
+            let x =
+                solve_cached(&m, &cfg(method, 1e-9), &WarmStart::default(), &mut cache).unwrap();
             let y = solve(&fresh, &cfg(method, 1e-9)).unwrap();
             assert_same(&x, &y, &format!("{method}, cost {c}"));
             assert_eq!(
@@ -868,14 +849,15 @@ proptest! {
             unreachable: Unreachable::Infinite,
             ..cfg(me, 1e-9)
         };
-        let first = solve(&m, &c(Method::IntervalIteration)).unwrap();
+        let mut cache = SolveCache::new();
+        let first = solve_cached(&m, &c(Method::IntervalIteration), &WarmStart::default(), &mut cache).unwrap();
         let p = Perturbed { inner: &model, eps, cost };
         m.refill(&p).unwrap();
         let fresh = SparseSsp::compile(&p).unwrap();
         let warm = WarmStart { values: Some(&first.values), policy: Some(&first.policy) };
         let exact = solve(&fresh, &c(Method::PolicyIteration)).unwrap();
         for method in Method::ALL {
-            let w = solve_warm(&m, &c(method), &warm).unwrap();
+            let w = solve_cached(&m, &c(method), &warm, &mut cache).unwrap();
             let y = solve_warm(&fresh, &c(method), &warm).unwrap();
             // The cached structure changes nothing.
             prop_assert_eq!(bits(&w.values), bits(&y.values));
@@ -1049,7 +1031,7 @@ proptest! {
         prop_assert_eq!(bits(&x.values), bits(&y.values));
         prop_assert_eq!(&x.policy, &y.policy);
         prop_assert_eq!(x.precision_bound.to_bits(), y.precision_bound.to_bits());
-        if x.stats.work_states > 0 {
+        if x.stats.quotient_states > 0 {
             prop_assert_eq!(x.stats.lu_evaluations, 0);
             prop_assert!(x.stats.iterative_evaluations >= 1);
         }

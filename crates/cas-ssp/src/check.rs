@@ -4,6 +4,17 @@ use std::fmt;
 
 use crate::{ActionId, Ssp, StateId, Successor, can_reach_goal};
 
+/// How far a row sum Σ_s′ T(s, a, s′) may stray from 1: the one tolerance of the workspace,
+/// used by [`check`] (the default [`Tolerance`]), the solver's compile and the explicit-file
+/// parser alike, so a model one of them accepts the others accept too.
+///
+/// 1e-9 is loose enough for probabilities printed with ten significant digits
+/// (3 × 0.3333333333 is 1 − 1e-10) and tight enough to catch a typo. It is a tolerance, not a
+/// licence to rescale: consumers solve the numbers as given, so closed-form answers stay
+/// exact, and rows outside it are rejected with their sum rather than normalised (solving other
+/// numbers than the ones written would make results differ silently from other tools').
+pub const ROW_SUM_TOLERANCE: f64 = 1e-9;
+
 /// How far a row sum may stray from 1 before it is a defect.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerance {
@@ -12,10 +23,11 @@ pub struct Tolerance {
 }
 
 impl Default for Tolerance {
-    /// 1e-9: loose enough for probabilities written with many decimals, tight enough to catch
-    /// a typo.
+    /// [`ROW_SUM_TOLERANCE`].
     fn default() -> Self {
-        Tolerance { row_sum: 1e-9 }
+        Tolerance {
+            row_sum: ROW_SUM_TOLERANCE,
+        }
     }
 }
 

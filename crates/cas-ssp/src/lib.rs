@@ -13,7 +13,7 @@ pub mod generate;
 mod graph;
 mod ids;
 
-pub use check::{Defect, Tolerance, check};
+pub use check::{Defect, ROW_SUM_TOLERANCE, Tolerance, check};
 pub use graph::{can_reach_goal, reachable_from};
 pub use ids::{ActionId, StateId, Successor};
 

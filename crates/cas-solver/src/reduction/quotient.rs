@@ -1,13 +1,14 @@
-//! The reduced model every method iterates: only finite non-goal states (zero-cost end
+//! The quotient model every method iterates: only finite non-goal states (zero-cost end
 //! components collapsed to one state each), only rows that stay finite, goal successors
 //! dropped (V(goal) = 0), states renumbered in backward-from-goal BFS order so that one
 //! Gauss–Seidel sweep carries information from the goal outward.
 
 use std::sync::OnceLock;
 
-use crate::kernel::{Blocks, Csr};
+use crate::kernel::{Blocks, Csr, NONE};
 use crate::model::SparseSsp;
-use crate::qual::{Mecs, NONE, Qualitative};
+use crate::reduction::end_components::Mecs;
+use crate::reduction::qualitative::Qualitative;
 
 #[derive(Clone)]
 struct Gather {
@@ -16,13 +17,15 @@ struct Gather {
     goal_src: Vec<u32>,
 }
 
+/// The quotient of a compiled model by its zero-cost end components, restricted to the
+/// states and rows that keep the goal reachable (a "class" is a quotient state).
 #[derive(Clone)]
-pub(crate) struct Work {
+pub(crate) struct Quotient {
     /// Classes (reduced states) in BFS order.
     pub csr: Csr,
-    /// Work row → compiled row.
+    /// Quotient row → compiled row.
     pub row_orig: Vec<u32>,
-    /// Probability of reaching a goal directly, per work row.
+    /// Probability of reaching a goal directly, per quotient row.
     pub goal_mass: Vec<f64>,
     /// Per compiled state: its class, or [`NONE`] for goals, infinite and out-of-scope states.
     pub class_of: Vec<u32>,
@@ -33,7 +36,7 @@ pub(crate) struct Work {
     /// A proper policy: per class, a row with positive probability of reaching a lower layer.
     /// Computed on first use after a build or refill (a warm re-solve rarely needs it).
     attractor: OnceLock<Vec<u32>>,
-    /// Without collapsed components: per work entry, its compiled entry, and per work row the
+    /// Without collapsed components: per quotient entry, its compiled entry, and per quotient row the
     /// compiled entries whose mass goes to the goal (`goal_src[goal_start[k]..goal_start[k +
     /// 1]]`), so a refill is a gather.
     gather: Option<Gather>,
@@ -71,12 +74,12 @@ fn attractor(csr: &Csr, goal_mass: &[f64], layer: &[u32]) -> Vec<u32> {
         .collect()
 }
 
-impl Work {
+impl Quotient {
     pub fn n(&self) -> usize {
         self.csr.n_states()
     }
 
-    pub fn build(m: &SparseSsp, q: &Qualitative, mecs: Option<&Mecs>, blocks: usize) -> Work {
+    pub fn build(m: &SparseSsp, q: &Qualitative, mecs: Option<&Mecs>, blocks: usize) -> Quotient {
         let n_all = m.n_states();
         let mut class_of = vec![NONE; n_all];
         let mut member_start = vec![0usize];
@@ -194,7 +197,7 @@ impl Work {
             blocks
         };
         let blocks = Blocks::balanced(&csr, k);
-        Work {
+        Quotient {
             csr,
             row_orig,
             goal_mass,
@@ -212,7 +215,7 @@ impl Work {
 
     /// Replaces the numbers (probabilities, costs, goal masses) with those of `m`, which must
     /// have the sparsity pattern this was built from; the attractor policy is recomputed on use.
-    /// The result is bit-identical to [`Work::build`] on `m` with the same structure: entries
+    /// The result is bit-identical to [`Quotient::build`] on `m` with the same structure: entries
     /// are visited and coalesced in the same order.
     pub fn refill(&mut self, m: &SparseSsp) {
         self.attractor = OnceLock::new();
@@ -282,7 +285,7 @@ impl Work {
             .get_or_init(|| attractor(&self.csr, &self.goal_mass, &self.layer))
     }
 
-    /// Maps a policy over classes (work rows) to compiled rows per compiled state. Members of a
+    /// Maps a policy over classes (quotient rows) to compiled rows per compiled state. Members of a
     /// collapsed component other than the one owning the exit row walk to it through internal
     /// zero-cost rows (a backward BFS inside the component).
     pub fn expand_policy(&self, m: &SparseSsp, owner: &[u32], pol: &[u32]) -> Vec<Option<usize>> {
