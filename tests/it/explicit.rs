@@ -62,3 +62,56 @@ fn solving_the_written_files_equals_solving_the_generator() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The `.tra` parser and the solver's compile share `cas_ssp::ROW_SUM_TOLERANCE` (and sum a
+/// row in the same order), so a file that reads compiles, and a row the solver would reject is
+/// reported by the parser at its line: around the tolerance and at the 0.9999995 row that used
+/// to read (1e-6) and then fail to compile (1e-9).
+#[test]
+fn the_parser_and_the_solver_accept_the_same_row_sums() {
+    use cas_explicit::FileNames;
+    use cas_ssp::generate::TableSsp;
+    let lab = "#DECLARATION\ninit goal\n#END\n0 init\n1 goal\n";
+    for second in [
+        "0.5",
+        "0.4999999999",
+        "0.4999999995",
+        "0.49999999905",
+        "0.49999999895",
+        "0.4999999985",
+        "0.4999995",
+        "0.5000000005",
+        "0.5000000015",
+    ] {
+        let p: f64 = second.parse().unwrap();
+        let tra = format!("mdp\n0 0 0 0.5\n0 0 1 {second}\n");
+        let parsed = ExplicitMdp::parse(&tra, lab, None, "goal", &FileNames::default());
+        let table = TableSsp {
+            rows: vec![vec![(0, 1.0, vec![(0, 0.5), (1, p)])], vec![]],
+            goals: vec![1],
+            s0: 0,
+        };
+        let compiled = SparseSsp::compile(&table);
+        assert_eq!(
+            parsed.is_ok(),
+            compiled.is_ok(),
+            "row 0.5 + {second}: parser {parsed:?}, solver {compiled:?}"
+        );
+        if let Ok(m) = parsed {
+            SparseSsp::compile(&m).unwrap();
+        }
+    }
+    let err = ExplicitMdp::parse(
+        "mdp\n0 0 0 0.5\n0 0 1 0.4999995\n",
+        lab,
+        None,
+        "goal",
+        &FileNames::default(),
+    )
+    .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "model.tra:2: the probabilities of state 0 choice 0 sum to 0.9999994999999999, expected 1 \
+         (within 1e-9)"
+    );
+}

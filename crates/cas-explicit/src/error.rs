@@ -3,6 +3,8 @@
 use std::fmt;
 use std::io;
 
+use cas_ssp::ROW_SUM_TOLERANCE;
+
 /// The most diagnostics an [`ExplicitError::Invalid`] keeps; further ones are only counted.
 pub const MAX_DIAGNOSTICS: usize = 100;
 
@@ -158,8 +160,9 @@ pub enum Problem {
         /// The line of the first occurrence.
         first_line: usize,
     },
-    /// The probabilities of one choice do not sum to 1 within 1e-6 (reported at the choice's
-    /// first line).
+    /// The probabilities of one choice do not sum to 1 within [`cas_ssp::ROW_SUM_TOLERANCE`]
+    /// (reported at the choice's first line; summed in ascending destination order, as the
+    /// solver's compile sums them, so both decide alike).
     RowSum {
         /// The source state.
         state: u32,
@@ -347,7 +350,7 @@ impl fmt::Display for Problem {
             Problem::RowSum { state, choice, sum } => write!(
                 f,
                 "the probabilities of state {state} choice {choice} sum to {sum}, expected 1 \
-                 (within 1e-6)"
+                 (within {ROW_SUM_TOLERANCE:e})"
             ),
             Problem::StateOutOfRange {
                 field,

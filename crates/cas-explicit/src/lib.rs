@@ -9,8 +9,11 @@
 //! - **`.tra`**: the first line is the model hint `mdp`; then one line `src choice dst prob` per
 //!   transition, sorted by source state, then choice. The choices of a state are numbered
 //!   0, 1, 2, … without gaps; the destinations of one choice may come in any order but not twice.
-//!   Probabilities are in (0, 1] and each choice's sum to 1 within 1e-6. Without a header the
-//!   number of states is the largest id on any line + 1.
+//!   Probabilities are in (0, 1] and each choice's sum to 1 within
+//!   [`cas_ssp::ROW_SUM_TOLERANCE`] (1e-9, the solver's tolerance too, so a file that reads
+//!   compiles). A choice outside it is an error naming its line and its sum, not rescaled: the
+//!   numbers written are the numbers solved. Without a header the number of states is the
+//!   largest id on any line + 1.
 //! - **`.lab`**: `#DECLARATION`, a line with the space-separated label names (e.g. `init goal`),
 //!   `#END`, then lines `state label label …`. `init` must mark exactly one state: s₀. The goal
 //!   label (usually `goal`) must mark at least one state.

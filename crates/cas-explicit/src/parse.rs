@@ -15,9 +15,6 @@ use trew::parse_trew;
 use crate::error::{MAX_DIAGNOSTICS, Problem, Sink};
 use crate::{ExplicitError, ExplicitMdp, FileNames};
 
-/// Largest accepted |Σ p − 1| of one choice.
-pub(crate) const ROW_SUM_TOLERANCE: f64 = 1e-6;
-
 /// Reports the non-goal states of the deadlock runs. Work is bounded by the diagnostics kept
 /// plus the goals skipped; the rest is only counted.
 fn report_deadlocks(

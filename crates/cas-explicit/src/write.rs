@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use cas_ssp::{ActionId, Ssp, StateId, Successor};
 
 use crate::error::{Problem, Sink};
-use crate::parse::ROW_SUM_TOLERANCE;
 use crate::{ExplicitError, FileNames};
+use cas_ssp::ROW_SUM_TOLERANCE;
 
 /// Sizes of a written model, as counted in the files (goal states count one self-loop choice).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,7 +52,7 @@ impl From<io::Error> for Failure {
 ///
 /// The model is checked while it is written; the first problem (a non-goal state without
 /// actions, a probability outside (0, 1], a successor out of range, a row that does not sum to 1
-/// within 1e-6, a negative or non-finite cost, an initial state out of range, an invalid goal
+/// within [`cas_ssp::ROW_SUM_TOLERANCE`], a negative or non-finite cost, an initial state out of range, an invalid goal
 /// label) stops the writing and is reported with the line it would have had.
 pub fn write_to(
     m: &dyn Ssp,

@@ -64,7 +64,7 @@ fn missing_header_still_checks_the_lines() {
         vec![
             "m.tra:1: expected the model hint `mdp` or a PRISM header `states choices \
              transitions`, found `0 0 0 0.5`",
-            "m.tra:4: the probabilities of state 1 choice 0 sum to 0.9, expected 1 (within 1e-6)",
+            "m.tra:4: the probabilities of state 1 choice 0 sum to 0.9, expected 1 (within 1e-9)",
         ]
     );
     assert_eq!(
@@ -130,7 +130,7 @@ fn bad_indices_and_numbers() {
         ),
         vec![
             "m.tra:3: expected a non-negative 32-bit integer for `choice`, found `x`",
-            "m.tra:5: the probabilities of state 1 choice 0 sum to 0.9, expected 1 (within 1e-6)",
+            "m.tra:5: the probabilities of state 1 choice 0 sum to 0.9, expected 1 (within 1e-9)",
         ]
     );
 }
@@ -195,11 +195,28 @@ fn duplicate_transitions() {
 fn row_sums() {
     assert_eq!(
         tra_errors(&TRA.replace("0 0 1 0.5", "0 0 1 0.4")),
-        vec!["m.tra:2: the probabilities of state 0 choice 0 sum to 0.9, expected 1 (within 1e-6)"]
+        vec!["m.tra:2: the probabilities of state 0 choice 0 sum to 0.9, expected 1 (within 1e-9)"]
     );
-    // Within 1e-6 is accepted.
-    let tra = TRA.replace("0 0 1 0.5", "0 0 1 0.5000009");
-    ExplicitMdp::parse(&tra, LAB, Some(TREW), "goal", &names()).unwrap();
+    // The solver's tolerance (cas_ssp::ROW_SUM_TOLERANCE, 1e-9): a row off by 5e-7 used to
+    // parse (1e-6) and then fail to compile; it is now rejected here, at its line, with its sum.
+    assert_eq!(
+        tra_errors(&TRA.replace("0 0 1 0.5", "0 0 1 0.4999995")),
+        vec![
+            "m.tra:2: the probabilities of state 0 choice 0 sum to 0.9999994999999999, expected 1 \
+             (within 1e-9)"
+        ]
+    );
+    // Ten significant digits are within it: 3 × 0.3333333333 = 1 − 1e-10.
+    let thirds = TRA.replace(
+        "0 0 0 0.5\n0 0 1 0.5\n",
+        "0 0 0 0.3333333333\n0 0 1 0.3333333333\n0 0 2 0.3333333334\n",
+    );
+    ExplicitMdp::parse(&thirds, LAB, Some(TREW), "goal", &names()).unwrap();
+    let off = TRA.replace(
+        "0 0 0 0.5\n0 0 1 0.5\n",
+        "0 0 0 0.3333333333\n0 0 1 0.3333333333\n0 0 2 0.3333333333\n",
+    );
+    ExplicitMdp::parse(&off, LAB, Some(TREW), "goal", &names()).unwrap();
 }
 
 #[test]
@@ -527,7 +544,7 @@ fn all_problems_of_all_files_are_reported_in_file_order() {
     assert_eq!(
         errors(&tra, lab, Some(&trew), "goal"),
         vec![
-            "m.tra:2: the probabilities of state 0 choice 0 sum to 0.9, expected 1 (within 1e-6)",
+            "m.tra:2: the probabilities of state 0 choice 0 sum to 0.9, expected 1 (within 1e-9)",
             "m.tra:7: probability 2 is not in (0, 1]",
             "m.lab:6: label `gaol` is not declared (declared: init goal)",
             "m.trew:5: reward -3 is not a finite non-negative number",

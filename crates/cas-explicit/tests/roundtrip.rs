@@ -196,7 +196,7 @@ fn writer_errors_name_file_and_line() {
         ),
         (
             "row sum",
-            "w.tra:3: the probabilities of state 1 choice 0 sum to 0.75, expected 1 (within 1e-6)",
+            "w.tra:3: the probabilities of state 1 choice 0 sum to 0.75, expected 1 (within 1e-9)",
         ),
         (
             "cost",

@@ -1,8 +1,7 @@
 //! The `.tra` parser: transitions in CSR form, with every problem located.
 
-use cas_ssp::StateId;
+use cas_ssp::{ROW_SUM_TOLERANCE, StateId};
 
-use super::ROW_SUM_TOLERANCE;
 use super::lines::{Lines, parse_index, parse_number, parse_transition_ids, shown};
 use crate::error::{Problem, Sink};
 
@@ -46,7 +45,6 @@ struct OpenChoice {
     state: u32,
     choice: u32,
     first_line: usize,
-    sum: f64,
     poisoned: bool,
 }
 
@@ -111,7 +109,7 @@ pub(super) fn parse_tra(data: &[u8], file: &str, sink: &mut Sink) -> Tra {
     tra.succ_prob.reserve(estimate);
     let max_fields = if prism.is_some() { 5 } else { 4 };
     let mut open: Option<OpenChoice> = None;
-    let mut scratch: Vec<(u32, usize)> = Vec::new();
+    let mut scratch: Vec<(u32, usize, f64)> = Vec::new();
     let mut max_id: Option<u32> = None;
     let mut last_line = header_line;
     let mut data_lines: u64 = 0;
@@ -257,7 +255,6 @@ pub(super) fn parse_tra(data: &[u8], file: &str, sink: &mut Sink) -> Tra {
                 state: src,
                 choice,
                 first_line: ln,
-                sum: 0.0,
                 poisoned: std::mem::take(&mut poison_next),
             });
         }
@@ -266,8 +263,7 @@ pub(super) fn parse_tra(data: &[u8], file: &str, sink: &mut Sink) -> Tra {
             o.poisoned = true;
             continue;
         };
-        o.sum += prob;
-        scratch.push((dst, ln));
+        scratch.push((dst, ln, prob));
         tra.succ_state.push(StateId::new(dst as usize));
         tra.succ_prob.push(prob);
         max_id = Some(max_id.map_or(src.max(dst), |m| m.max(src).max(dst)));
@@ -323,17 +319,19 @@ fn poison_around(open: &mut Option<OpenChoice>, poison_next: &mut bool) {
     *poison_next = true;
 }
 
-/// Ends the open choice: duplicate destinations and the row sum.
+/// Ends the open choice: duplicate destinations and the row sum. The sum is taken in
+/// ascending destination order, the order `cas_solver::SparseSsp::compile` sums a row in, so
+/// the parser and the solver accept the same rows (the same bits, the same tolerance).
 fn close_choice(
     tra: &mut Tra,
     o: &OpenChoice,
-    scratch: &mut Vec<(u32, usize)>,
+    scratch: &mut Vec<(u32, usize, f64)>,
     file: &str,
     sink: &mut Sink,
 ) {
     tra.succ_start.push(tra.succ_state.len());
     if scratch.len() > 1 {
-        scratch.sort_unstable();
+        scratch.sort_unstable_by_key(|&(dst, ln, _)| (dst, ln));
         for w in scratch.windows(2) {
             if w[0].0 == w[1].0 {
                 sink.push(
@@ -349,15 +347,16 @@ fn close_choice(
             }
         }
     }
+    let sum = scratch.iter().fold(0.0, |sum, &(_, _, p)| sum + p);
     scratch.clear();
-    if !o.poisoned && (o.sum - 1.0).abs() > ROW_SUM_TOLERANCE {
+    if !o.poisoned && (sum - 1.0).abs() > ROW_SUM_TOLERANCE {
         sink.push(
             file,
             o.first_line,
             Problem::RowSum {
                 state: o.state,
                 choice: o.choice,
-                sum: o.sum,
+                sum,
             },
         );
     }
