@@ -256,3 +256,16 @@ fn every_envelope_gives_ten_thirds_and_says_how_many_states_it_solved() {
     let err = failure(&f.solve(&[]));
     assert!(err.contains("no policy reaches the goal"), "{err}");
 }
+
+#[test]
+fn overflowing_values_are_reported_at_once() {
+    // C = 1e308 and a ½ self-loop: V = 2e308 does not fit in an f64.
+    let tra = "mdp\n0 0 0 0.5\n0 0 1 0.5\n1 0 1 1\n";
+    let lab = "#DECLARATION\ninit goal\n#END\n0 init\n1 goal\n";
+    let f = Files::new(tra, lab, "0 0 0 1e308\n0 0 1 1e308\n");
+    let err = failure(&f.solve(&[]));
+    assert!(
+        err.contains("values overflowed: a cost or value is not finite at state 0"),
+        "{err}"
+    );
+}

@@ -46,6 +46,17 @@ use crate::solution::{Solution, SolveError, Stats};
 use crate::solve::solve_quotient;
 use crate::{Envelope, Method, SolverConfig, Unreachable, WarmStart};
 
+/// A sub-model's error in the compiled model's terms: `state_of` maps a sub-model state to
+/// its compiled state (the exit, a goal, is never named).
+fn in_model(e: SolveError, state_of: impl Fn(usize) -> u32) -> SolveError {
+    match e {
+        SolveError::Overflow { state } => SolveError::Overflow {
+            state: StateId::new(state_of(state.index()) as usize),
+        },
+        e => e,
+    }
+}
+
 /// A sub-model solve: every envelope and the final chain are solved through the quotient
 /// ([`Envelope::All`]), with a cache of their own (each is solved once).
 fn solve_sub(
@@ -434,7 +445,7 @@ pub(crate) fn solve_greedy(
                     partial: Box::new(partial),
                 });
             }
-            Err(e) => return Err(e),
+            Err(e) => return Err(in_model(e, |i| lao.order[i])),
         };
         iterations += sol.iterations;
         add_stats(&mut stats, &sol.stats);
@@ -510,7 +521,7 @@ pub(crate) fn solve_greedy(
             iterations += it;
             None
         }
-        Err(e) => return Err(e),
+        Err(e) => return Err(in_model(e, |i| closed[i])),
     };
     let mut bound = 0.0f64;
     let states: Vec<(u32, f64, u32)> = closed

@@ -40,10 +40,10 @@ fn system(csr: &Csr, pol: &[u32]) -> (Vec<Triplet<usize, usize, f64>>, Vec<f64>)
     (trip, rhs)
 }
 
-/// Solves (I − P_π)·v = c_π. Fails with `Singular` on a structurally or numerically singular
-/// system (an improper policy) and on any non-finite or negative result, which faer's LU
-/// would otherwise return without complaint.
-pub(crate) fn evaluate(csr: &Csr, pol: &[u32]) -> Result<Vec<f64>, SolveError> {
+/// Solves (I − P_π)·v = c_π. Fails with `Singular` where faer fails (a structurally or
+/// numerically singular system: an improper policy); the result is unchecked: [`checked`]
+/// rejects the non-finite or negative results that faer's LU returns without complaint.
+pub(crate) fn solve(csr: &Csr, pol: &[u32]) -> Result<Vec<f64>, SolveError> {
     let n = pol.len();
     if n == 0 {
         return Ok(Vec::new());
@@ -75,6 +75,12 @@ pub(crate) fn evaluate(csr: &Csr, pol: &[u32]) -> Result<Vec<f64>, SolveError> {
         par,
         stack,
     );
+    Ok(rhs)
+}
+
+/// `v` if it is a usable value vector: `Singular` on a non-finite or clearly negative entry.
+pub(crate) fn checked(mut rhs: Vec<f64>) -> Result<Vec<f64>, SolveError> {
+    let n = rhs.len();
     // Values of a proper policy with non-negative costs are finite and non-negative; allow
     // rounding noise below zero.
     let scale = rhs.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -99,6 +105,10 @@ pub(crate) fn evaluate(csr: &Csr, pol: &[u32]) -> Result<Vec<f64>, SolveError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn evaluate(csr: &Csr, pol: &[u32]) -> Result<Vec<f64>, SolveError> {
+        checked(solve(csr, pol)?)
+    }
 
     fn csr(rows: &[(f64, Vec<(u32, f64)>)]) -> Csr {
         let mut c = Csr {

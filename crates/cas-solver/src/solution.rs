@@ -94,6 +94,13 @@ pub enum SolveError {
         /// The last iterate.
         partial: Box<Solution>,
     },
+    /// A value, bound or residual stopped being a finite number during the iterations: the
+    /// expected costs exceed the range of `f64` (about 1.8e308). Found at once, from the
+    /// reductions every sweep computes anyway, instead of after `max_iterations` sweeps.
+    Overflow {
+        /// The state where it was found (the first in the solver's backward-from-goal order).
+        state: StateId,
+    },
     /// Policy evaluation met a singular or numerically unusable linear system.
     Singular {
         /// The dimension of the system.
@@ -147,6 +154,11 @@ impl fmt::Display for SolveError {
                 f,
                 "{} did not converge within {iterations} iterations (residual {residual:e}, proven bound {:e}); raise max_iterations or loosen precision",
                 partial.method, partial.precision_bound
+            ),
+            SolveError::Overflow { state } => write!(
+                f,
+                "values overflowed: a cost or value is not finite at state {state} (expected \
+                 costs beyond about 1.8e308 do not fit in a 64-bit float); scale the costs down"
             ),
             SolveError::Singular { dimension, reason } => write!(
                 f,

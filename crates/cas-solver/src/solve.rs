@@ -194,10 +194,10 @@ fn run(
                 let (sp, sweeps) = sp_lower.get_or_insert_with(|| shortest_path_lower(w, 64));
                 stats.bound_sweeps += *sweeps;
                 let lower: Vec<f64> = l.iter().zip(sp.iter()).map(|(&a, &b)| a.max(b)).collect();
-                return Ok(interval(w, cfg, &lower, &u));
+                return interval(w, cfg, &lower, &u);
             }
             let pol = proper_start(stats);
-            let Some((mut upper, sweeps)) = policy_upper(w, &pol, cap) else {
+            let Some((mut upper, sweeps)) = policy_upper(w, &pol, cap)? else {
                 return Ok(no_bound(cap));
             };
             stats.bound_sweeps += sweeps;
@@ -221,22 +221,17 @@ fn run(
                     *x = x.max(y);
                 }
             }
-            Ok(interval(w, cfg, &sp, &upper))
+            interval(w, cfg, &sp, &upper)
         }
         Method::ValueIteration | Method::GaussSeidel => {
             let start = match warm_v {
                 Some(v) if usable(&v) => v,
-                _ => match cold_upper(w, cfg, stats) {
+                _ => match cold_upper(w, cfg, stats)? {
                     Some(u) => u,
                     None => return Ok(no_bound(cap)),
                 },
             };
-            Ok(value_iteration(
-                w,
-                cfg,
-                start,
-                cfg.method == Method::ValueIteration,
-            ))
+            value_iteration(w, cfg, start, cfg.method == Method::ValueIteration)
         }
         Method::PolicyIteration => {
             // Iterative evaluations start from the warm values (usually close to the new
@@ -250,9 +245,9 @@ fn run(
                 // (to a residual of 1e-3·max V) gives a greedy policy that PI finishes in a
                 // few evaluations.
                 let mut pol = w.attractor().to_vec();
-                if let Some((u, sweeps)) = policy_upper(w, w.attractor(), cap) {
+                if let Some((u, sweeps)) = policy_upper(w, w.attractor(), cap)? {
                     stats.bound_sweeps += sweeps;
-                    let (v, sweeps) = rough_values(w, u, 1e-3, cap.min(10_000));
+                    let (v, sweeps) = rough_values(w, u, 1e-3, cap.min(10_000))?;
                     stats.bound_sweeps += sweeps;
                     pol = greedy(w, &v);
                     repair(w, &mut pol, |r| q_row(w, r, &v));

@@ -307,6 +307,58 @@ fn zero_cost_cycles_are_collapsed_so_iteration_from_below_converges() {
     }
 }
 
+/// Costs near the top of f64: V(s1) = 2·1e308 does not fit (V(s0) neither). Every method
+/// and envelope says so at once, naming s1 (it used to sweep a million times, 83 s on this
+/// model, and end "did not converge"), also when warm values start the sweeps below it.
+#[test]
+fn overflowing_values_are_an_error_naming_the_state() {
+    let t = Table {
+        rows: vec![
+            vec![(0, 1.0, vec![(1, 1.0)])],
+            vec![(0, 1e308, vec![(1, 0.5), (2, 0.5)])],
+            vec![],
+        ],
+        goals: vec![2],
+        s0: 0,
+    };
+    let m = SparseSsp::compile(&t).unwrap();
+    let overflow = SolveError::Overflow {
+        state: StateId::new(1),
+    };
+    let below = [1e307, 1e307, 0.0];
+    let policy = [a(0), a(0), None];
+    for method in Method::ALL {
+        for envelope in Envelope::ALL {
+            let c = SolverConfig {
+                envelope,
+                ..cfg(method, 1e-6)
+            };
+            assert_eq!(solve(&m, &c), Err(overflow.clone()), "{method} {envelope}");
+            for hint in [
+                WarmStart {
+                    values: Some(&below),
+                    policy: None,
+                },
+                WarmStart {
+                    values: Some(&below),
+                    policy: Some(&policy),
+                },
+            ] {
+                assert_eq!(
+                    solve_warm(&m, &c, &hint),
+                    Err(overflow.clone()),
+                    "{method} {envelope} warm"
+                );
+            }
+        }
+    }
+    assert_eq!(
+        overflow.to_string(),
+        "values overflowed: a cost or value is not finite at state 1 (expected costs beyond \
+         about 1.8e308 do not fit in a 64-bit float); scale the costs down"
+    );
+}
+
 #[test]
 fn not_converged_returns_the_partial_iterate_with_its_bound() {
     let m = SparseSsp::compile(&GridWorld::square(400)).unwrap();

@@ -6,17 +6,23 @@ use rayon::prelude::*;
 use crate::SolverConfig;
 use crate::kernel::{self, CHUNK};
 use crate::methods::certify::{is_sub_solution, is_super_solution};
-use crate::methods::shared::q_row;
+use crate::methods::shared::{overflow, q_row};
 use crate::reduction::quotient::Quotient;
-use crate::solution::Stats;
+use crate::solution::{SolveError, Stats};
 
 /// An upper bound on V* from the proper policy `pol`, in the style of sound value iteration
 /// (Quatmann & Katoen 2018) but with Gauss–Seidel sweeps: iterate x (cost so far, from 0) and
 /// y (probability of not having reached the goal, from 1) together. Each iterate is the
 /// expectation up to one common stopping time, so V_π(s) ≤ x(s) + y(s)·M with
 /// M = max_s x(s) / (1 − y(s)) once every y < 1; and V* ≤ V_π. Sweeps stop when every y ≤ ½
-/// or M stops improving by 2% a sweep. Returns the bound and the sweeps spent.
-pub(crate) fn policy_upper(w: &Quotient, pol: &[u32], cap: u64) -> Option<(Vec<f64>, u64)> {
+/// or M stops improving by 2% a sweep. Returns the bound and the sweeps spent, `None` after
+/// `cap` sweeps, or [`SolveError::Overflow`] once an x is not finite (V_π beyond the range
+/// of f64).
+pub(crate) fn policy_upper(
+    w: &Quotient,
+    pol: &[u32],
+    cap: u64,
+) -> Result<Option<(Vec<f64>, u64)>, SolveError> {
     let n = w.n();
     let mut xy = vec![[0.0f64, 1.0f64]; n];
     let mut snap = Vec::new();
@@ -36,14 +42,20 @@ pub(crate) fn policy_upper(w: &Quotient, pol: &[u32], cap: u64) -> Option<(Vec<f
                 .with_min_len(CHUNK)
                 .map(|e| e[0] / (1.0 - e[1]))
                 .reduce(|| 0.0, f64::max);
-            if m.is_finite() && (max_y <= 0.5 || m >= 0.98 * prev_m || sweeps >= cap) {
+            if !m.is_finite() {
+                // x ≤ V_π: once an x is not finite, M never will be. (M alone may overflow
+                // while some 1 − y is tiny; it shrinks as the sweeps go on.)
+                if xy.iter().any(|e| !e[0].is_finite()) {
+                    return Err(overflow(w, |c| !xy[c][0].is_finite()));
+                }
+            } else if max_y <= 0.5 || m >= 0.98 * prev_m || sweeps >= cap {
                 let u = xy.iter().map(|e| e[0] + e[1] * m).collect();
-                return Some((u, sweeps));
+                return Ok(Some((u, sweeps)));
             }
             prev_m = m;
         }
         if sweeps >= cap {
-            return None;
+            return Ok(None);
         }
     }
 }
@@ -156,9 +168,15 @@ pub(crate) fn warm_upper(w: &Quotient, v: &[f64]) -> Option<Vec<f64>> {
 }
 
 /// A cold upper bound: the sound bound of the attractor policy.
-pub(crate) fn cold_upper(w: &Quotient, cfg: &SolverConfig, stats: &mut Stats) -> Option<Vec<f64>> {
+pub(crate) fn cold_upper(
+    w: &Quotient,
+    cfg: &SolverConfig,
+    stats: &mut Stats,
+) -> Result<Option<Vec<f64>>, SolveError> {
     let cap = cfg.max_iterations.min(1_000_000);
-    let (u, sweeps) = policy_upper(w, w.attractor(), cap)?;
+    let Some((u, sweeps)) = policy_upper(w, w.attractor(), cap)? else {
+        return Ok(None);
+    };
     stats.bound_sweeps += sweeps;
-    Some(u)
+    Ok(Some(u))
 }

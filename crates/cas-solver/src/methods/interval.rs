@@ -5,8 +5,9 @@ use rayon::prelude::*;
 use crate::SolverConfig;
 use crate::kernel::{self, CHUNK, Csr};
 use crate::methods::certify::q_with_error;
-use crate::methods::shared::Outcome;
+use crate::methods::shared::{Outcome, overflow};
 use crate::reduction::quotient::Quotient;
+use crate::solution::SolveError;
 
 /// Sweeps between two action-elimination passes of interval iteration (a pass costs about
 /// one sweep).
@@ -19,21 +20,36 @@ const ELIMINATION_PERIOD: u64 = 16;
 /// Q_L(s, a) > U(s) then Q*(s, a) ≥ Q_L(s, a) > U(s) ≥ V*(s), so a is optimal nowhere, every
 /// optimal row survives, V* stays the fixed point of the reduced operator, and both sequences
 /// stay bounds. On grids this leaves one or two of the four moves after a few dozen sweeps.
-pub(crate) fn interval(w: &Quotient, cfg: &SolverConfig, lower: &[f64], upper: &[f64]) -> Outcome {
+///
+/// A bound that is not finite, at the start or after a sweep (the largest gap, which every
+/// sweep computes, is then not finite), is [`SolveError::Overflow`].
+pub(crate) fn interval(
+    w: &Quotient,
+    cfg: &SolverConfig,
+    lower: &[f64],
+    upper: &[f64],
+) -> Result<Outcome, SolveError> {
     let mut bounds: Vec<[f64; 2]> = lower
         .iter()
         .zip(upper)
         .map(|(&l, &u)| [l, u.max(l)])
         .collect();
-    let gap_of = |e: &[f64; 2]| e[1] - e[0];
     let mut gap = bounds
         .par_iter()
         .with_min_len(CHUNK)
-        .map(gap_of)
+        .map(|&e| spread(e))
         .reduce(|| 0.0, f64::max);
+    let not_finite = |bounds: &[[f64; 2]]| {
+        overflow(w, |c| {
+            !(bounds[c][0].is_finite() && bounds[c][1].is_finite())
+        })
+    };
+    if !gap.is_finite() {
+        return Err(not_finite(&bounds));
+    }
     let mut snap = Vec::new();
     let init = |c: f64| [c, c];
-    let stat = |_: [f64; 2], nw: [f64; 2]| nw[1] - nw[0];
+    let stat = |_: [f64; 2], nw: [f64; 2]| spread(nw);
     let mut active: Option<Csr> = None;
     let mut next_elimination = ELIMINATION_PERIOD;
     let mut it = 0u64;
@@ -50,6 +66,9 @@ pub(crate) fn interval(w: &Quotient, cfg: &SolverConfig, lower: &[f64], upper: &
             &mut snap,
         );
         it += 1;
+        if !gap.is_finite() {
+            return Err(not_finite(&bounds));
+        }
         if it == next_elimination && gap > 2.0 * cfg.precision {
             next_elimination += ELIMINATION_PERIOD;
             if let Some(reduced) = eliminate(csr, &bounds) {
@@ -59,14 +78,22 @@ pub(crate) fn interval(w: &Quotient, cfg: &SolverConfig, lower: &[f64], upper: &
     }
     let values = bounds.iter().map(|e| 0.5 * e[0] + 0.5 * e[1]).collect();
     let half = (gap.max(0.0) * 0.5) * (1.0 + 1e-12);
-    Outcome {
+    Ok(Outcome {
         values,
         policy: None,
         iterations: it,
         bound: half,
         converged: gap <= 2.0 * cfg.precision,
         residual: half,
-    }
+    })
+}
+
+/// upper − lower of one state's bounds, +∞ if either is NaN or both are +∞ (the exact `max`
+/// reductions ignore NaN, so an overflow must not be reported as a gap of NaN).
+#[inline(always)]
+fn spread(e: [f64; 2]) -> f64 {
+    let d = e[1] - e[0];
+    if d.is_nan() { f64::INFINITY } else { d }
 }
 
 /// The rows of `csr` not proven suboptimal by `bounds` ([lower, upper] per state, see

@@ -6,7 +6,8 @@ use crate::kernel::{self, CHUNK, change};
 use crate::lu;
 use crate::methods::certify::certify;
 use crate::methods::policy_rows::{PolicyRows, policy_sweep};
-use crate::methods::shared::{Outcome, max_value, min_cost, q_row};
+use crate::methods::proper::improper_states;
+use crate::methods::shared::{Outcome, max_value, min_cost, overflow, q_row};
 use crate::reduction::quotient::Quotient;
 use crate::solution::Stats;
 use crate::{SolveError, SolverConfig};
@@ -41,7 +42,14 @@ fn evaluate(
     let n = w.n();
     if n <= cfg.lu_max_states && profile(w, pol) <= cfg.lu_max_profile {
         stats.lu_evaluations += 1;
-        return lu::evaluate(&w.csr, pol).map(|v| (v, true));
+        let v = lu::solve(&w.csr, pol)?;
+        // For a proper policy I − P_π is a non-singular M-matrix: +∞ is V_π beyond f64.
+        if let Some(c) = v.iter().position(|&x| x == f64::INFINITY)
+            && !improper_states(w, pol).contains(&true)
+        {
+            return Err(overflow(w, |k| k == c));
+        }
+        return lu::checked(v).map(|v| (v, true));
     }
     stats.iterative_evaluations += 1;
     let mut v = start.map_or_else(|| vec![0.0; n], <[f64]>::to_vec);
@@ -57,6 +65,9 @@ fn evaluate(
         loop {
             let res = policy_sweep(pr, &w.blocks.bounds, &mut v, &mut snap);
             sweeps += 1;
+            if !res.is_finite() {
+                return Err(overflow(w, |c| !v[c].is_finite()));
+            }
             if res <= eta || sweeps >= cfg.max_iterations {
                 break;
             }
@@ -73,6 +84,9 @@ fn evaluate(
         let res =
             kernel::gauss_seidel(&w.csr, &w.blocks, &rows_of, &init, &stat, &mut v, &mut snap);
         sweeps += 1;
+        if !res.is_finite() {
+            return Err(overflow(w, |c| !v[c].is_finite()));
+        }
         if res <= eta || sweeps >= cfg.max_iterations {
             break;
         }

@@ -1,10 +1,12 @@
 //! What every method shares: the outcome type, one row's Q-value, the greedy policy, and
 //! exact (hence thread-independent) reductions.
 
+use cas_ssp::StateId;
 use rayon::prelude::*;
 
 use crate::kernel::{self, CHUNK, NONE};
 use crate::reduction::quotient::Quotient;
+use crate::solution::SolveError;
 
 /// Unit roundoff of f64.
 pub(crate) const U: f64 = f64::EPSILON / 2.0;
@@ -77,5 +79,15 @@ pub(crate) fn usable(v: &[f64]) -> bool {
 pub(crate) fn min_into(a: &mut [f64], b: &[f64]) {
     for (x, &y) in a.iter_mut().zip(b) {
         *x = x.min(y);
+    }
+}
+
+/// [`SolveError::Overflow`] at the first class (in quotient order) for which `bad` holds,
+/// named by its first member. Called once a reduction was found not finite.
+pub(crate) fn overflow(w: &Quotient, bad: impl Fn(usize) -> bool) -> SolveError {
+    let c = (0..w.n()).find(|&c| bad(c)).unwrap_or(0);
+    let state = w.members.get(w.member_start[c]).map_or(0, |&s| s as usize);
+    SolveError::Overflow {
+        state: StateId::new(state),
     }
 }

@@ -3,17 +3,19 @@
 use crate::SolverConfig;
 use crate::kernel::{self, change};
 use crate::methods::certify::certify;
-use crate::methods::shared::Outcome;
+use crate::methods::shared::{Outcome, overflow};
 use crate::reduction::quotient::Quotient;
+use crate::solution::SolveError;
 
 /// Value iteration (Jacobi or block Gauss–Seidel) from `start` until the residual is ≤ ε,
-/// then a bound is proven a posteriori if possible.
+/// then a bound is proven a posteriori if possible. A residual that is not finite (values
+/// beyond the range of f64) is [`SolveError::Overflow`].
 pub(crate) fn value_iteration(
     w: &Quotient,
     cfg: &SolverConfig,
     start: Vec<f64>,
     jacobi: bool,
-) -> Outcome {
+) -> Result<Outcome, SolveError> {
     let mut v = start;
     let rows_of = |s: usize| w.csr.rows(s);
     let init = |c: f64| c;
@@ -35,26 +37,30 @@ pub(crate) fn value_iteration(
                 kernel::gauss_seidel(&w.csr, &w.blocks, &rows_of, &init, &stat, &mut v, &mut snap);
         }
         it += 1;
+        if !res.is_finite() {
+            return Err(overflow(w, |c| !v[c].is_finite()));
+        }
     }
     let bound = certify(w, &v);
-    Outcome {
+    Ok(Outcome {
         values: v,
         policy: None,
         iterations: it,
         bound,
         converged: res <= cfg.precision,
         residual: res,
-    }
+    })
 }
 
 /// Gauss–Seidel from `v` until the residual is at most `relative`·max(1, max v), or `cap`
-/// sweeps: a rough value to take a greedy policy from. Returns it and the sweeps spent.
+/// sweeps: a rough value to take a greedy policy from. Returns it and the sweeps spent, or
+/// [`SolveError::Overflow`].
 pub(crate) fn rough_values(
     w: &Quotient,
     mut v: Vec<f64>,
     relative: f64,
     cap: u64,
-) -> (Vec<f64>, u64) {
+) -> Result<(Vec<f64>, u64), SolveError> {
     let rows_of = |s: usize| w.csr.rows(s);
     let init = |c: f64| c;
     let stat = |a: f64, b: f64| change(a, b);
@@ -65,9 +71,12 @@ pub(crate) fn rough_values(
         let res =
             kernel::gauss_seidel(&w.csr, &w.blocks, &rows_of, &init, &stat, &mut v, &mut snap);
         sweeps += 1;
+        if !res.is_finite() {
+            return Err(overflow(w, |c| !v[c].is_finite()));
+        }
         if res <= relative * scale {
             break;
         }
     }
-    (v, sweeps)
+    Ok((v, sweeps))
 }
