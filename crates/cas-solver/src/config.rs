@@ -10,9 +10,10 @@ use cas_ssp::ActionId;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Method {
-    /// Interval iteration (sound value iteration): a lower sequence from 0 and an upper
-    /// sequence from a proven upper bound, swept together by block Gauss–Seidel until they
-    /// are within `2·precision` everywhere. The default: its bound is proven by construction.
+    /// Interval iteration (sound value iteration): a lower sequence from a proven lower bound
+    /// and an upper sequence from a proven upper bound, swept together by block Gauss–Seidel
+    /// until half their largest gap plus an allowance for the rounding of the sweeps is at most
+    /// `precision`. The default: its bound is proven by construction.
     #[default]
     IntervalIteration,
     /// Jacobi value iteration, parallel over states, until the Bellman residual is at most
@@ -211,8 +212,10 @@ impl FromStr for Envelope {
 pub struct SolverConfig {
     /// The algorithm.
     pub method: Method,
-    /// The requested absolute precision ε > 0. Interval iteration stops when upper − lower ≤
-    /// 2ε everywhere; value iteration and Gauss–Seidel when the Bellman residual is ≤ ε.
+    /// The requested absolute precision ε > 0. Interval iteration stops when half of
+    /// upper − lower plus its rounding allowance is ≤ ε everywhere (an ε below that allowance
+    /// is reported as not converged at once); value iteration and Gauss–Seidel when the
+    /// Bellman residual is ≤ ε.
     /// Policy iteration uses it for its iterative (non-LU) evaluations.
     pub precision: f64,
     /// The most sweeps (or, for policy iteration, improvement steps) before

@@ -9,9 +9,10 @@
 //!   excluded; under [`Unreachable::Infinite`] they get +∞, otherwise the solve fails naming
 //!   them. Zero-cost end components are collapsed, so the quotient model satisfies the
 //!   standard SSP assumptions and the Bellman operator has a unique fixed point.
-//! - **Certified.** [`Solution::precision_bound`] is a bound the method proved: by
-//!   construction for interval iteration (the default), by an a-posteriori super/sub-solution
-//!   check for the others, or +∞.
+//! - **Certified.** [`Solution::precision_bound`] is a bound the method proved, allowing for
+//!   floating-point rounding: for interval iteration (the default) by construction plus a
+//!   rounding allowance of all its sweeps, for the others by an a-posteriori
+//!   super/sub-solution check whose backups carry error terms; or +∞.
 //! - **Deterministic.** Every backup is a sequential sum in storage order; the only parallel
 //!   reductions are exact maxima; Gauss–Seidel blocks depend on the model, not on the pool.
 //!   Results are bit-identical for any number of threads.

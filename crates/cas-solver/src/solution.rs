@@ -53,11 +53,15 @@ pub struct Solution {
     pub policy: Vec<Option<ActionId>>,
     /// Main-loop sweeps (value/interval iteration) or improvement steps (policy iteration).
     pub iterations: u64,
-    /// A proven bound on max_s |values[s] − V*(s)| over the finite solved states: by
-    /// construction for interval iteration, by an a-posteriori check (B·U ≤ U and B·L ≥ L for
-    /// U, L around the values) for the other methods; +∞ if no bound could be proven. Exact in
-    /// real arithmetic; floating-point rounding in the sweeps is not accounted for (it is
-    /// orders of magnitude below any useful precision for models with sane numbers).
+    /// A proven bound on max_s |values[s] − V*(s)| over the finite solved states, V* the exact
+    /// value of the stored numbers, allowing for floating-point rounding: for interval
+    /// iteration half the final gap plus a rounding allowance of all its sweeps (about
+    /// 2γ·V_max²/C_min, γ ≈ (row length + 2)·2⁻⁵³; 6e-9 on a 3000-step chain), for the other
+    /// methods by an a-posteriori check (B·U ≤ U and B·L ≥ L for U, L around the values) whose
+    /// backups carry error terms; +∞ if no bound could be proven. Interval iteration's
+    /// allowance is a proof when every row of the quotient model has a positive cost or a
+    /// positive probability of reaching the goal directly (every bundled domain); where some
+    /// row has neither it covers one sweep's rounding only.
     pub precision_bound: f64,
     /// The method used.
     pub method: Method,

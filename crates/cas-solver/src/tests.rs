@@ -1156,3 +1156,51 @@ proptest! {
         }
     }
 }
+
+/// A deterministic chain s0 → s1 → … → goal whose costs 1.x are not dyadic: V*(sᵢ) is the
+/// exact sum of the costs from sᵢ on, but every method computes it by rounded additions, ~1e-11
+/// off at s0 (V ≈ 3000, an ulp 4.5e-13). Interval iteration used to start (and stop) with lower
+/// = upper = the rounded sums and claim a bound of 0; the proven bound must cover the error.
+#[test]
+fn the_proven_bound_covers_the_rounding_of_the_sweeps() {
+    let n = 2000;
+    let costs: Vec<f64> = (0..n)
+        .map(|i| 1.0 + ((i * 7919) % 1000) as f64 / 1001.0)
+        .collect();
+    let rows = (0..n)
+        .map(|i| vec![(0, costs[i], vec![(i + 1, 1.0)])])
+        .chain([vec![]])
+        .collect();
+    let m = SparseSsp::compile(&Table {
+        rows,
+        goals: vec![n],
+        s0: 0,
+    })
+    .unwrap();
+    // Exact sums: every cost ≥ 1 is an integer multiple of 2⁻⁵², and so is every sum.
+    let scale = 2f64.powi(52);
+    let fixed = |x: f64| (x * scale) as i128;
+    let mut exact = vec![0i128; n + 1];
+    for i in (0..n).rev() {
+        exact[i] = exact[i + 1] + fixed(costs[i]);
+    }
+    let error = |v: &[f64]| {
+        (0..=n)
+            .map(|i| (fixed(v[i]) - exact[i]).unsigned_abs() as f64 / scale)
+            .fold(0.0, f64::max)
+    };
+    for method in Method::ALL {
+        let sol = solve(&m, &cfg(method, 1e-6)).unwrap();
+        let err = error(&sol.values);
+        assert!(
+            err <= sol.precision_bound,
+            "{method}: error {err:e} > bound {:e}",
+            sol.precision_bound
+        );
+        assert!(sol.precision_bound <= 1e-6);
+        if method == Method::IntervalIteration {
+            // The model does expose rounding: the sums are off.
+            assert!(err > 1e-12, "error {err:e}");
+        }
+    }
+}
