@@ -8,3 +8,4 @@ mod fuzz_corpus;
 mod mutations;
 mod ron_files;
 mod solver;
+mod solver_layers;

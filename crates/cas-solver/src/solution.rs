@@ -10,11 +10,11 @@ use crate::Method;
 /// depend on the thread count either).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Stats {
-    /// States of the reduced model that was iterated (finite, non-goal, zero-cost end
+    /// States of the quotient model that was iterated (finite, non-goal, zero-cost end
     /// components collapsed, restricted to the envelope).
-    pub work_states: usize,
-    /// State-action rows of the reduced model.
-    pub work_rows: usize,
+    pub quotient_states: usize,
+    /// State-action rows of the quotient model.
+    pub quotient_rows: usize,
     /// States merged away by collapsing zero-cost end components.
     pub collapsed_states: usize,
     /// Sweeps spent on computing the initial upper bound (interval iteration, value iteration).
@@ -31,8 +31,8 @@ pub struct Stats {
     /// tried before sweeping (0 if it had no policy hint). When they reached the precision,
     /// `iterations` counts them instead of sweeps.
     pub warm_policy_rounds: u64,
-    /// Solves of the envelope (under `Envelope::Greedy`; 0 otherwise). `work_states` and
-    /// `work_rows` are then the expanded states and their rows in the last one.
+    /// Solves of the envelope (under `Envelope::Greedy`; 0 otherwise). `quotient_states`
+    /// and `quotient_rows` are then the expanded states and their rows in the last one.
     pub envelope_solves: u64,
 }
 
@@ -53,11 +53,15 @@ pub struct Solution {
     pub policy: Vec<Option<ActionId>>,
     /// Main-loop sweeps (value/interval iteration) or improvement steps (policy iteration).
     pub iterations: u64,
-    /// A proven bound on max_s |values[s] − V*(s)| over the finite solved states: by
-    /// construction for interval iteration, by an a-posteriori check (B·U ≤ U and B·L ≥ L for
-    /// U, L around the values) for the other methods; +∞ if no bound could be proven. Exact in
-    /// real arithmetic; floating-point rounding in the sweeps is not accounted for (it is
-    /// orders of magnitude below any useful precision for models with sane numbers).
+    /// A proven bound on max_s |values[s] − V*(s)| over the finite solved states, V* the exact
+    /// value of the stored numbers, allowing for floating-point rounding: for interval
+    /// iteration half the final gap plus a rounding allowance of all its sweeps (about
+    /// 2γ·V_max²/C_min, γ ≈ (row length + 2)·2⁻⁵³; 6e-9 on a 3000-step chain), for the other
+    /// methods by an a-posteriori check (B·U ≤ U and B·L ≥ L for U, L around the values) whose
+    /// backups carry error terms; +∞ if no bound could be proven. Interval iteration's
+    /// allowance is a proof when every row of the quotient model has a positive cost or a
+    /// positive probability of reaching the goal directly (every bundled domain); where some
+    /// row has neither it covers one sweep's rounding only.
     pub precision_bound: f64,
     /// The method used.
     pub method: Method,
@@ -93,6 +97,13 @@ pub enum SolveError {
         residual: f64,
         /// The last iterate.
         partial: Box<Solution>,
+    },
+    /// A value, bound or residual stopped being a finite number during the iterations: the
+    /// expected costs exceed the range of `f64` (about 1.8e308). Found at once, from the
+    /// reductions every sweep computes anyway, instead of after `max_iterations` sweeps.
+    Overflow {
+        /// The state where it was found (the first in the solver's backward-from-goal order).
+        state: StateId,
     },
     /// Policy evaluation met a singular or numerically unusable linear system.
     Singular {
@@ -147,6 +158,11 @@ impl fmt::Display for SolveError {
                 f,
                 "{} did not converge within {iterations} iterations (residual {residual:e}, proven bound {:e}); raise max_iterations or loosen precision",
                 partial.method, partial.precision_bound
+            ),
+            SolveError::Overflow { state } => write!(
+                f,
+                "values overflowed: a cost or value is not finite at state {state} (expected \
+                 costs beyond about 1.8e308 do not fit in a 64-bit float); scale the costs down"
             ),
             SolveError::Singular { dimension, reason } => write!(
                 f,

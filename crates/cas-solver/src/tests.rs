@@ -307,6 +307,58 @@ fn zero_cost_cycles_are_collapsed_so_iteration_from_below_converges() {
     }
 }
 
+/// Costs near the top of f64: V(s1) = 2·1e308 does not fit (V(s0) neither). Every method
+/// and envelope says so at once, naming s1 (it used to sweep a million times, 83 s on this
+/// model, and end "did not converge"), also when warm values start the sweeps below it.
+#[test]
+fn overflowing_values_are_an_error_naming_the_state() {
+    let t = Table {
+        rows: vec![
+            vec![(0, 1.0, vec![(1, 1.0)])],
+            vec![(0, 1e308, vec![(1, 0.5), (2, 0.5)])],
+            vec![],
+        ],
+        goals: vec![2],
+        s0: 0,
+    };
+    let m = SparseSsp::compile(&t).unwrap();
+    let overflow = SolveError::Overflow {
+        state: StateId::new(1),
+    };
+    let below = [1e307, 1e307, 0.0];
+    let policy = [a(0), a(0), None];
+    for method in Method::ALL {
+        for envelope in Envelope::ALL {
+            let c = SolverConfig {
+                envelope,
+                ..cfg(method, 1e-6)
+            };
+            assert_eq!(solve(&m, &c), Err(overflow.clone()), "{method} {envelope}");
+            for hint in [
+                WarmStart {
+                    values: Some(&below),
+                    policy: None,
+                },
+                WarmStart {
+                    values: Some(&below),
+                    policy: Some(&policy),
+                },
+            ] {
+                assert_eq!(
+                    solve_warm(&m, &c, &hint),
+                    Err(overflow.clone()),
+                    "{method} {envelope} warm"
+                );
+            }
+        }
+    }
+    assert_eq!(
+        overflow.to_string(),
+        "values overflowed: a cost or value is not finite at state 1 (expected costs beyond \
+         about 1.8e308 do not fit in a 64-bit float); scale the costs down"
+    );
+}
+
 #[test]
 fn not_converged_returns_the_partial_iterate_with_its_bound() {
     let m = SparseSsp::compile(&GridWorld::square(400)).unwrap();
@@ -521,7 +573,7 @@ fn restricting_to_reachable_states_solves_only_those() {
     // Rows 2 and 3 belong to states 3 and 4 (the goal has none).
     assert!(sol.q[2].is_nan() && sol.q[3].is_nan() && !sol.q[1].is_nan());
     assert_eq!(sol.policy, vec![a(0), a(0), None, None, None]);
-    assert_eq!(sol.stats.work_states, 2);
+    assert_eq!(sol.stats.quotient_states, 2);
 }
 
 #[test]
@@ -565,34 +617,6 @@ fn grid_world_methods_agree_and_bounds_hold() {
     }
     assert!(sols[0].precision_bound <= 1e-8);
     assert!(sols[0].stats.bound_sweeps > 0);
-}
-
-/// Every `pub` line of the crate's sources, to check that faer never leaks into the API.
-#[test]
-fn no_faer_type_in_a_public_signature() {
-    let sources = [
-        include_str!("lib.rs"),
-        include_str!("config.rs"),
-        include_str!("model.rs"),
-        include_str!("solution.rs"),
-        include_str!("solve.rs"),
-    ];
-    for src in sources {
-        let mut depth_pub = false;
-        for line in src.lines() {
-            let l = line.trim_start();
-            if l.starts_with("pub ") && !l.starts_with("pub(crate)") {
-                depth_pub = !l.ends_with(';') && !l.ends_with('}');
-                assert!(!l.contains("faer"), "public item mentions faer: {l}");
-            } else if depth_pub && l.starts_with("pub ") {
-                assert!(!l.contains("faer"), "public field mentions faer: {l}");
-            }
-        }
-    }
-    // The modules that form the public API do not import faer at all.
-    for src in sources {
-        assert!(!src.contains("use faer"), "faer imported outside lu.rs");
-    }
 }
 
 fn proper_random(n: usize, a: usize, b: usize, seed: u64) -> (SparseSsp, Vec<Solution>) {
@@ -718,11 +742,18 @@ fn the_cached_structure_is_kept_across_refills_and_gives_identical_results() {
         slip: 0.1,
     };
     let mut m = SparseSsp::compile(&grid).unwrap();
-    assert!(!m.cache.is_filled());
-    let first = solve(&m, &SolverConfig::default()).unwrap();
-    assert!(m.cache.is_filled());
-    // A clone starts without a cache.
-    assert!(!m.clone().cache.is_filled());
+    let mut cache = SolveCache::new();
+    assert!(cache.is_empty());
+    let first = solve_cached(
+        &m,
+        &SolverConfig::default(),
+        &WarmStart::default(),
+        &mut cache,
+    )
+    .unwrap();
+    assert!(!cache.is_empty());
+    // A clone starts empty.
+    assert!(cache.clone().is_empty());
     let warm = WarmStart {
         values: Some(&first.values),
         policy: Some(&first.policy),
@@ -738,7 +769,7 @@ fn the_cached_structure_is_kept_across_refills_and_gives_identical_results() {
         for method in Method::ALL {
             let c = cfg(method, 1e-8);
             for hint in [WarmStart::default(), warm] {
-                let x = solve_warm(&m, &c, &hint).unwrap();
+                let x = solve_cached(&m, &c, &hint, &mut cache).unwrap();
                 let y = solve_warm(&fresh, &c, &hint).unwrap();
                 assert_same(&x, &y, &format!("{method}, eps {eps}, cost ×{cost}"));
             }
@@ -758,7 +789,7 @@ fn the_cached_structure_is_kept_across_refills_and_gives_identical_results() {
     .unwrap();
     for c in [restricted, SolverConfig::default()] {
         assert_same(
-            &solve(&m, &c).unwrap(),
+            &solve_cached(&m, &c, &WarmStart::default(), &mut cache).unwrap(),
             &solve(&fresh, &c).unwrap(),
             "settings",
         );
@@ -779,11 +810,13 @@ fn refill_with_a_changed_zero_cost_pattern_rebuilds_the_collapse() {
         s0: 2,
     };
     let mut m = SparseSsp::compile(&table(0.0)).unwrap();
+    let mut cache = SolveCache::new();
     for c in [0.0, 0.5, 0.0, 0.25, 0.0] {
         m.refill(&table(c)).unwrap();
         let fresh = SparseSsp::compile(&table(c)).unwrap();
         for method in Method::ALL {
-            let x = solve(&m, &cfg(method, 1e-9)).unwrap();
+            let x =
+                solve_cached(&m, &cfg(method, 1e-9), &WarmStart::default(), &mut cache).unwrap();
             let y = solve(&fresh, &cfg(method, 1e-9)).unwrap();
             assert_same(&x, &y, &format!("{method}, cost {c}"));
             assert_eq!(
@@ -868,14 +901,15 @@ proptest! {
             unreachable: Unreachable::Infinite,
             ..cfg(me, 1e-9)
         };
-        let first = solve(&m, &c(Method::IntervalIteration)).unwrap();
+        let mut cache = SolveCache::new();
+        let first = solve_cached(&m, &c(Method::IntervalIteration), &WarmStart::default(), &mut cache).unwrap();
         let p = Perturbed { inner: &model, eps, cost };
         m.refill(&p).unwrap();
         let fresh = SparseSsp::compile(&p).unwrap();
         let warm = WarmStart { values: Some(&first.values), policy: Some(&first.policy) };
         let exact = solve(&fresh, &c(Method::PolicyIteration)).unwrap();
         for method in Method::ALL {
-            let w = solve_warm(&m, &c(method), &warm).unwrap();
+            let w = solve_cached(&m, &c(method), &warm, &mut cache).unwrap();
             let y = solve_warm(&fresh, &c(method), &warm).unwrap();
             // The cached structure changes nothing.
             prop_assert_eq!(bits(&w.values), bits(&y.values));
@@ -1049,7 +1083,7 @@ proptest! {
         prop_assert_eq!(bits(&x.values), bits(&y.values));
         prop_assert_eq!(&x.policy, &y.policy);
         prop_assert_eq!(x.precision_bound.to_bits(), y.precision_bound.to_bits());
-        if x.stats.work_states > 0 {
+        if x.stats.quotient_states > 0 {
             prop_assert_eq!(x.stats.lu_evaluations, 0);
             prop_assert!(x.stats.iterative_evaluations >= 1);
         }
@@ -1119,6 +1153,54 @@ proptest! {
                 prop_assert!((v - e).abs() <= x.precision_bound + exact.precision_bound + 1e-12 * e.max(1.0));
             }
             assert_greedy(&m, &x);
+        }
+    }
+}
+
+/// A deterministic chain s0 → s1 → … → goal whose costs 1.x are not dyadic: V*(sᵢ) is the
+/// exact sum of the costs from sᵢ on, but every method computes it by rounded additions, ~1e-11
+/// off at s0 (V ≈ 3000, an ulp 4.5e-13). Interval iteration used to start (and stop) with lower
+/// = upper = the rounded sums and claim a bound of 0; the proven bound must cover the error.
+#[test]
+fn the_proven_bound_covers_the_rounding_of_the_sweeps() {
+    let n = 2000;
+    let costs: Vec<f64> = (0..n)
+        .map(|i| 1.0 + ((i * 7919) % 1000) as f64 / 1001.0)
+        .collect();
+    let rows = (0..n)
+        .map(|i| vec![(0, costs[i], vec![(i + 1, 1.0)])])
+        .chain([vec![]])
+        .collect();
+    let m = SparseSsp::compile(&Table {
+        rows,
+        goals: vec![n],
+        s0: 0,
+    })
+    .unwrap();
+    // Exact sums: every cost ≥ 1 is an integer multiple of 2⁻⁵², and so is every sum.
+    let scale = 2f64.powi(52);
+    let fixed = |x: f64| (x * scale) as i128;
+    let mut exact = vec![0i128; n + 1];
+    for i in (0..n).rev() {
+        exact[i] = exact[i + 1] + fixed(costs[i]);
+    }
+    let error = |v: &[f64]| {
+        (0..=n)
+            .map(|i| (fixed(v[i]) - exact[i]).unsigned_abs() as f64 / scale)
+            .fold(0.0, f64::max)
+    };
+    for method in Method::ALL {
+        let sol = solve(&m, &cfg(method, 1e-6)).unwrap();
+        let err = error(&sol.values);
+        assert!(
+            err <= sol.precision_bound,
+            "{method}: error {err:e} > bound {:e}",
+            sol.precision_bound
+        );
+        assert!(sol.precision_bound <= 1e-6);
+        if method == Method::IntervalIteration {
+            // The model does expose rounding: the sums are off.
+            assert!(err > 1e-12, "error {err:e}");
         }
     }
 }
