@@ -115,6 +115,13 @@ impl AgentError {
     /// non-finite numbers (the budget was spent on values that could never converge), else
     /// [`AgentError::Solve`].
     pub(crate) fn solve(context: String, source: SolveError) -> AgentError {
+        // The solver names the first state whose value stopped being a number.
+        if let SolveError::Overflow { state } = &source {
+            return AgentError::Overflow {
+                context,
+                detail: format!("the value of CAS state {state} is not a finite number"),
+            };
+        }
         if let SolveError::NotConverged {
             residual, partial, ..
         } = &source
