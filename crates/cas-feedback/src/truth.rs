@@ -380,8 +380,8 @@ impl Human for HumanTruth {
     }
 
     /// Whether the human withdraws `level` after stopping the agent there: when the human
-    /// model `withdraws` (human.ron), `signal` stops the agent (⊖ or ⊘) and `level` ∉ κᴴ(s, a),
-    /// a level the human "will [not] allow the system to operate in" (Definition 4.2). The
+    /// model `withdraws` (human.ron), `signal` stops the agent (⊖ or ⊘) and `level` is outside
+    /// κᴴ(s, a), the levels the human "will allow the system to operate in" (Definition 4.2). The
     /// noise ε enters through the signal: a stop that ε turned into ∅ withdraws nothing, and an
     /// ε-override where the level is in κᴴ withdraws nothing either.
     ///

@@ -108,7 +108,7 @@ pub struct Aggregate {
     /// The completed trials, ascending.
     pub trials: Vec<TrialSummary>,
     /// Trial indices that are not counted, ascending: the first
-    /// [`MAX_MISSING_LISTED`](read::MAX_MISSING_LISTED).
+    /// [`MAX_MISSING_LISTED`].
     pub missing: Vec<MissingTrial>,
     /// How many trial indices are not counted in all (`missing` lists the first ones).
     pub missing_count: u64,
