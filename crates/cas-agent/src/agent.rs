@@ -7,6 +7,7 @@ use cas_compose::{Cas, CasParts, OverrideEffect};
 use cas_domain::{ActionId, Ssp, StateId, Successor};
 use cas_feedback::{FeedbackEstimator, FeedbackProfile, Human, Signal};
 use rand::{Rng, RngExt};
+use rand_distr::Distribution;
 
 use crate::explore::{
     add_potential, authors_move, authors_pick, neighbourhood, sample_index, softmax_neg,
@@ -473,11 +474,11 @@ impl Agent {
             .filter(|&l| match scope {
                 // Allowed levels only while a signal there is still worth having; disallowed
                 // ones until the human has answered.
-                GatedScope::Stationary => {
+                GatedScope::Stationary | GatedScope::OneSignal => {
                     stopped(l)
                         || refused.contains(l)
                         || (allowed.contains(l)
-                            && !self.informative(cas, exec, s_bar, a, l, allowed))
+                            && !self.informative(cas, exec, &mut *rng, scope, s_bar, a, l, allowed))
                 }
                 // Only levels not yet allowed and never refused in the trial; choosing among
                 // allowed levels is the planner's job.
@@ -514,7 +515,7 @@ impl Agent {
             Ok((choice, Some((choice, true))))
         } else {
             match scope {
-                GatedScope::Stationary | GatedScope::NewLevels => {
+                GatedScope::Stationary | GatedScope::OneSignal | GatedScope::NewLevels => {
                     self.refused.insert((self.classes.class(r), choice))
                 }
                 GatedScope::AllAdjacent => exec.refused.insert((r, choice)),
@@ -523,31 +524,43 @@ impl Agent {
         }
     }
 
-    /// Whether one more signal at the allowed level `l` could change the level the agent picks
-    /// for `a` at `s_bar`: the expected value of sample information of that signal (the
-    /// quantity of Definition 4.4) is positive.
+    /// Whether the allowed level `l` stays a candidate of this step's draw: it is the best
+    /// allowed level for `a` at `s_bar` under a λ drawn from the agent's belief.
     ///
     /// With V fixed at the current values, Q(s̄, (a, l)) is affine in λ̂(proceed | s, a, l) = p̂
-    /// and the other levels' Q do not depend on it. With evidence n (a Beta belief of mean p̂),
-    /// one more signal moves p̂ to p⁺ = (n·p̂ + 1)/(n + 1) with probability p̂ and to
-    /// p⁻ = n·p̂/(n + 1) otherwise, so
-    /// EVSI = min_k Q_k(p̂) − [p̂·min_k Q_k(p⁺) + (1 − p̂)·min_k Q_k(p⁻)] ≥ 0 over the allowed
-    /// levels k. It is positive exactly when a possible signal moves the best allowed level,
-    /// and it vanishes as n grows unless p̂ sits on the tie between two levels (Proposition 1:
-    /// "EVSI = 0" in the limit). Levels without signals (manual, unsupervised) teach nothing.
+    /// and the other levels' Q do not depend on it. The belief behind p̂ is a Beta of weight
+    /// n ([`FeedbackEstimator::evidence`]): Beta(n·p̂, n·(1 − p̂)). One p̃ is drawn from it, and
+    /// `l` is informative when Q at p̃ is below every other allowed level's Q. So `l` stays a
+    /// candidate with exactly the probability the belief gives to "l is the best level here".
+    ///
+    /// That probability falls to 0 as λ̂ converges to a λ under which `l` is not the best
+    /// (the Dirac limit of Proposition 1's proof, where the EVSI of Definition 4.4 vanishes),
+    /// and it stays positive for as long as the belief leaves room for `l` being the best:
+    /// Theorem 1's proof needs both, "the system has a nonzero chance of exploring all
+    /// neighboring levels at any given point in time" and "since λ is converged, exploration
+    /// will terminate". A test that stops as soon as one more signal cannot move the decision
+    /// (the myopic EVSI of a single signal) would end exploration on beliefs that are still
+    /// wide, and starve the pair, which the theorem's premise rules out.
     ///
     /// A level never tried in a situation like s̄'s is informative when it would be the best
     /// allowed level under *some* λ (Q at λ(proceed) = 1 or 0 below the others'): its λ̂ is the
-    /// prior alone, and §4.3 asks the system to "explore levels of autonomy that it has reason
-    /// to believe may be more cost effective [...] so that it may generate the data it needs".
-    /// (The one-signal EVSI alone would stop too early there: when one signal cannot move the
-    /// prior across the decision but several could, the level would never be tried.) A level
-    /// that no λ can make the best, such as supervised beside unsupervised on a plain cell, is
-    /// never tried.
+    /// prior alone ("given any initial λ₀"), and §4.3 asks the system to "explore levels of
+    /// autonomy that it has reason to believe may be more cost effective". A level that no λ
+    /// can make the best, such as supervised beside unsupervised on a plain cell, is never
+    /// tried. Levels without signals (manual, unsupervised) teach nothing.
+    ///
+    /// Under [`GatedScope::OneSignal`] a tried level is informative instead while the
+    /// expected value of *one* more signal there is positive: with evidence n, one signal
+    /// moves p̂ to p⁺ = (n·p̂ + 1)/(n + 1) with probability p̂ and to p⁻ = n·p̂/(n + 1)
+    /// otherwise, so EVSI = min_k Q_k(p̂) − [p̂·min_k Q_k(p⁺) + (1 − p̂)·min_k Q_k(p⁻)] ≥ 0
+    /// over the allowed levels k.
+    #[allow(clippy::too_many_arguments)]
     fn informative(
         &self,
         cas: &Cas<'_>,
         exec: &Execution,
+        rng: &mut dyn Rng,
+        scope: GatedScope,
         s_bar: StateId,
         a: ActionId,
         l: Level,
@@ -560,8 +573,6 @@ impl Agent {
         let dm = cas.parts().domain;
         let (s, _) = cas.index().split_state(s_bar);
         let values = &exec.values;
-        let p = self.estimator.predict(dm, s, a, l).proceed();
-        let n = self.estimator.evidence(dm, s, a, l);
         let others = allowed
             .without(l)
             .iter()
@@ -573,11 +584,16 @@ impl Agent {
                 .filter(|q| q.is_finite())
                 .unwrap_or(f64::INFINITY)
         };
-        let best = |proceed: f64| others.min(q_at(proceed));
+        let tol = 1e-9 * (1.0 + others.abs());
         if self.estimator.observations(dm, s, a, l) == 0.0 {
-            let tol = 1e-9 * (1.0 + others.abs());
             return q_at(1.0).min(q_at(0.0)) < others - tol;
         }
+        let p = self.estimator.predict(dm, s, a, l).proceed();
+        let n = self.estimator.evidence(dm, s, a, l);
+        if scope != GatedScope::OneSignal {
+            return q_at(draw_belief(p, n, rng)) < others - tol;
+        }
+        let best = |proceed: f64| others.min(q_at(proceed));
         let now = best(p);
         if !now.is_finite() {
             return false;
@@ -863,3 +879,14 @@ fn halted(human: &mut dyn ObservedHuman) -> Result<(), AgentError> {
 
 #[cfg(test)]
 mod tests;
+
+/// One draw of λ(proceed) from a Beta belief of mean `mean` and weight `weight`:
+/// Beta(weight·mean, weight·(1 − mean)). A degenerate belief (mean 0 or 1, or no weight) is
+/// its mean.
+fn draw_belief(mean: f64, weight: f64, rng: &mut dyn Rng) -> f64 {
+    let (alpha, beta) = (weight * mean, weight * (1.0 - mean));
+    match rand_distr::Beta::new(alpha, beta) {
+        Ok(belief) if alpha > 0.0 && beta > 0.0 => belief.sample(rng),
+        _ => mean,
+    }
+}

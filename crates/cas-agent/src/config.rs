@@ -59,12 +59,18 @@ pub enum Exploration {
 pub enum GatedScope {
     /// The paper's rule (§4.3, §5): every adjacent level is a candidate, allowed levels are
     /// tried without asking and disallowed ones through the human's gate, until the pair is
-    /// λ-stationary (Definition 4.4). An allowed level stays a candidate only while one more
-    /// signal there could change the best level for (s̄, a) (its expected value of sample
-    /// information is positive); a disallowed level until the human has answered for it. So
-    /// exploration terminates because λ̂ converged, as Theorem 1's proof has it.
+    /// λ-stationary (Definition 4.4). An allowed level is a candidate at a step with the
+    /// probability the agent's belief about λ gives to its being the best level for (s̄, a)
+    /// (one draw of λ from the Beta belief); a disallowed level until the human has answered
+    /// for it. So exploration terminates because λ̂ converged, as Theorem 1's proof has it, and
+    /// no level that may still be the best is starved.
     #[default]
     Stationary,
+    /// As [`GatedScope::Stationary`], but an allowed level stays a candidate only while *one*
+    /// more signal there could change the best level for (s̄, a) (the myopic, one-signal
+    /// EVSI is positive). It stops earlier, on beliefs that are still wide when one signal
+    /// cannot cross the decision but several could, and then starves the level.
+    OneSignal,
     /// Only new levels: the adjacent levels outside κ(s, a) that the human has not refused for
     /// this (s, a) in the agent's lifetime (the trial). Choosing among allowed levels is left
     /// to the planner, so exploration stops once every adjacent level of every planned (s, a)

@@ -34,13 +34,20 @@
 //!
 //! - [`GatedScope::Stationary`] (the default): every adjacent level not stopped in this
 //!   episode and not refused or withdrawn during the agent's life. A disallowed level stays a
-//!   candidate until the human has answered for it; an allowed one while it is *informative*:
-//!   it was never tried in a situation like s̄'s, or one more signal there could change the best
-//!   allowed level for (s̄, a) (its expected value of sample information is positive: the
-//!   λ-stationarity of Definition 4.4, computed exactly for a Beta belief; see
-//!   `Agent::informative`). Exploration of a pair therefore ends because λ̂ settled there, which
-//!   is the reason Theorem 1's proof gives ("since λ is converged, exploration will
-//!   terminate"), and every adjacent level keeps a positive probability until then.
+//!   candidate until the human has answered for it. An allowed level is a candidate at a step
+//!   when it was never tried in a situation like s̄'s and some λ would make it the best
+//!   allowed level for (s̄, a), or, once tried, when it is the best under one λ drawn from the
+//!   agent's Beta belief (`Agent::informative`): so with the probability the belief gives to
+//!   its being the best. That probability vanishes as λ̂ converges away from the level (the
+//!   Dirac limit of Proposition 1, where the EVSI of Definition 4.4 is 0) and stays positive
+//!   while the belief leaves room for it. Exploration of a pair therefore ends because λ̂
+//!   settled there, the reason Theorem 1's proof gives ("since λ is converged, exploration
+//!   will terminate"), and no level that may still be the best is starved until then ("the
+//!   system has a nonzero chance of exploring all neighboring levels at any given point in
+//!   time").
+//! - [`GatedScope::OneSignal`]: as `Stationary`, but a tried allowed level only while the
+//!   expected value of *one* more signal there is positive. That test stops on beliefs that
+//!   are still wide whenever one signal cannot cross the decision but several could.
 //! - [`GatedScope::NewLevels`]: only the adjacent levels not in κ(s, a) and never refused;
 //!   choosing among allowed levels is left to the planner, so an allowed level the prior makes
 //!   look worse is never tried and its λ̂ stays at the prior.

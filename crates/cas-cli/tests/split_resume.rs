@@ -186,6 +186,7 @@ fn a_planned_sweep_runs_one_job_per_variant_and_trial_then_resume_tabulates_it()
     let jobs = fs::read_to_string(planned.join("jobs.txt")).unwrap();
     let variants = [
         "stationary",
+        "one-signal",
         "new-levels",
         "all-adjacent",
         "authors-update",

@@ -2,7 +2,7 @@
 //! default task and lists, after the last episode, every CAS state reachable under its plan
 //! whose level is not the competence χ, with κ, χ and the Q-values under λ̂ and λᴴ.
 //!
-//! `cargo run --release -p cas-experiment --example diagnose -- SPEC [EPISODES] [SEED]`
+//! `cargo run --release -p cas-experiment --example diagnose -- SPEC [EPISODES] [SEED] [trial=K] [all]`
 //! (SPEC: a bundled name or a spec file). A diagnosis tool, not a test: the human answers from
 //! its own stream seeded with SEED, so the learner is one like those of a run, not trial 0.
 
@@ -55,8 +55,17 @@ fn main() -> anyhow::Result<()> {
         .next()
         .map_or(Ok(loaded.spec.episodes), |a| a.parse())?;
     let seed: u64 = args.next().map_or(Ok(loaded.spec.seed), |a| a.parse())?;
-    // `all`: every CAS state with a plan action, not only the reachable ones.
-    let every = args.next().as_deref() == Some("all");
+    // `all`: every CAS state with a plan action, not only the reachable ones; `trial=K`: the
+    // streams of trial K of a run with this seed (the same learner as that trial's, for a
+    // spec with a fixed task).
+    let (mut every, mut trial) = (false, None);
+    for arg in args {
+        match arg.strip_prefix("trial=") {
+            Some(k) => trial = Some(k.parse::<u32>()?),
+            None if arg == "all" => every = true,
+            None => anyhow::bail!("unknown argument {arg:?} (expected `all` or `trial=K`)"),
+        }
+    }
     let bundle = loaded.load_domain()?;
     let dm = bundle.base_model();
     let levels = bundle.levels();
@@ -75,16 +84,68 @@ fn main() -> anyhow::Result<()> {
         human_transition: &bundle.feedback.human_transition,
         cas_config: &bundle.cas,
     };
-    let mut human = Sim {
-        truth: bundle.truth.clone(),
-        rng: ChaCha8Rng::seed_from_u64(seed ^ 0x5eed),
+    let stream = |k: u64| {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(k);
+        rng
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut human, mut rng) = match trial {
+        Some(k) => {
+            let seeds = cas_experiment::TrialSeeds::of(seed, k);
+            (
+                Sim {
+                    truth: bundle.truth.clone(),
+                    rng: stream(seeds.human_stream),
+                },
+                stream(seeds.agent_stream),
+            )
+        }
+        None => (
+            Sim {
+                truth: bundle.truth.clone(),
+                rng: ChaCha8Rng::seed_from_u64(seed ^ 0x5eed),
+            },
+            ChaCha8Rng::seed_from_u64(seed),
+        ),
+    };
+    // An AV spec with `RandomLocation` draws the location of every episode as the runner does
+    // (same stream); every other spec runs the domain's default task.
+    let mut task_rng = stream(trial.map_or(u64::MAX, |k| {
+        cas_experiment::TrialSeeds::of(seed, k).task_stream
+    }));
+    use cas_experiment::{Domain, spec::TaskSpec};
     let mut log = None;
+    let mut task_model = None;
     for _ in 0..episodes {
-        log = Some(agent.run_episode(&world, &mut human, &mut rng)?);
+        match (&bundle.domain, &loaded.spec.task) {
+            (Domain::Av(av), TaskSpec::RandomLocation) => {
+                let k = task_rng.random_range(0..av.locations().len());
+                task_model = Some(av.model_for(av.locations()[k].name())?);
+            }
+            (Domain::Campus(c), TaskSpec::RandomRooms) => {
+                let n = c.rooms().len();
+                let s = task_rng.random_range(0..n);
+                let mut g = task_rng.random_range(0..n - 1);
+                if g >= s {
+                    g += 1;
+                }
+                task_model = Some(c.domain_model(&c.rooms()[s].name, &c.rooms()[g].name)?);
+            }
+            _ => {}
+        }
+        let episode_world = World {
+            domain: task_model.as_ref().unwrap_or(dm),
+            ..world
+        };
+        log = Some(agent.run_episode(&episode_world, &mut human, &mut rng)?);
     }
     let log = log.ok_or_else(|| anyhow::anyhow!("no episode"))?;
+    // χ and the listing are for the last episode's task.
+    let dm = task_model.as_ref().unwrap_or(dm);
+    let world = World {
+        domain: dm,
+        ..world
+    };
     let chi =
         Competence::compute_under(&world, &bundle.truth, Some(&log.plan.kappa), &config.solver)?;
     let mut reachable = reachable_under(&log.plan, &world);
@@ -110,6 +171,9 @@ fn main() -> anyhow::Result<()> {
     let truth_cas = Cas::new(parts(&kappa_h, &lambda_h))?;
     let n_levels = levels.len();
     let (mut n, mut bad) = (0, 0);
+    // The states whose χ holds the top level, and how many of them the plan acts at it in.
+    let top = levels.iter().last().expect("a level set is never empty");
+    let (mut top_chi, mut top_plan) = (0, 0);
     for (i, &on) in reachable.iter().enumerate() {
         let s_bar = StateId::new(i);
         let Some((a, l)) = log.plan.action(s_bar) else {
@@ -120,12 +184,23 @@ fn main() -> anyhow::Result<()> {
         }
         n += 1;
         let opt = chi.optimal_levels(s_bar, a);
+        if opt.contains(top) {
+            top_chi += 1;
+            top_plan += usize::from(l == top);
+        }
         if opt.contains(l) {
             continue;
         }
         bad += 1;
         let s = StateId::new(i / n_levels);
         let prev = cas_autonomy::Level::new(i % n_levels);
+        let per_level = |f: &dyn Fn(cas_autonomy::Level) -> f64| {
+            levels
+                .iter()
+                .map(|l| format!("{:.3}", f(l)))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
         let fmt = |q: Option<Vec<f64>>| {
             q.map_or("-".into(), |v| {
                 v.iter()
@@ -135,7 +210,7 @@ fn main() -> anyhow::Result<()> {
             })
         };
         println!(
-            "{} prev={} plan=({}, {}) χ={} κ={} κᴴ={} refused={}\n    q(λ̂)=[{}] q(λᴴ)=[{}] truth plan={:?}",
+            "{} prev={} plan=({}, {}) χ={} κ={} κᴴ={} refused={}\n    q(λ̂)=[{}] q(λᴴ)=[{}] truth plan={:?}\n    λ̂(proceed)=[{}] signals=[{}] λᴴ(proceed)=[{}] q(λ̂ but proceed 0)=[{}]",
             dm.state_name(s),
             levels.name(prev),
             dm.action_name(a),
@@ -148,9 +223,19 @@ fn main() -> anyhow::Result<()> {
             fmt(truth_cas.q_values(chi.values(), s_bar, a)),
             chi.optimal_action(s_bar)
                 .map(|(a, l)| (dm.action_name(a).to_string(), levels.name(l).to_string())),
+            per_level(&|l| agent.estimator().predict(dm, s, a, l).proceed()),
+            per_level(&|l| agent.estimator().observations(dm, s, a, l)),
+            per_level(&|l| lambda_h.get(s, a, l).proceed()),
+            per_level(&|l| agent_cas
+                .q_value_with_proceed(&log.plan.values, s_bar, a, l, 0.0)
+                .unwrap_or(f64::NAN)),
         );
     }
     let which = if every { "" } else { "reachable " };
     println!("{bad} of {n} {which}CAS states not level-optimal after {episodes} episodes");
+    println!(
+        "{top_plan} of the {top_chi} {which}CAS states where χ holds {} are planned at it",
+        levels.name(top)
+    );
     Ok(())
 }

@@ -223,6 +223,7 @@ impl ExplorationSpec {
                 temperature: *temperature,
                 scope: match scope {
                     GatedScopeSpec::Stationary => GatedScope::Stationary,
+                    GatedScopeSpec::OneSignal => GatedScope::OneSignal,
                     GatedScopeSpec::NewLevels => GatedScope::NewLevels,
                     GatedScopeSpec::AllAdjacent => GatedScope::AllAdjacent,
                 },
@@ -249,10 +250,13 @@ impl ExplorationSpec {
 /// `cas_agent::GatedScope`, as a RON enum.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum GatedScopeSpec {
-    /// The paper's rule: every adjacent level, allowed ones tried without asking while a
-    /// signal there could still change the best level (λ-stationarity, Definition 4.4),
-    /// disallowed ones through the human's gate until answered.
+    /// The paper's rule: every adjacent level, allowed ones tried without asking with the
+    /// probability the agent's belief gives to their being the best (λ-stationarity,
+    /// Definition 4.4), disallowed ones through the human's gate until answered.
     Stationary,
+    /// As `Stationary`, but an allowed level only while one more signal there could change
+    /// the best level (the myopic one-signal EVSI).
+    OneSignal,
     /// Only adjacent levels outside κ(s, a) that the human has not refused in the trial; the
     /// planner chooses among allowed levels. Exploration stops once every adjacent level of
     /// every planned (s, a) was granted or refused.

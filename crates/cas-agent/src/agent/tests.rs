@@ -766,3 +766,167 @@ fn agents_logs_and_metrics_can_cross_threads() {
     share::<crate::metrics::Competence>();
     share::<AgentError>();
 }
+
+/// The verified level at the door after `disapprovals` ⊖ (and nothing else), with the values
+/// of the CAS composed with that λ̂: (fixture, agent, CAS parts, execution, s̄).
+fn door_after_disapprovals(
+    disapprovals: usize,
+) -> (Fixture, Agent, AutonomyProfile, FeedbackProfile, Execution) {
+    let f = door_with_tau(OverrideEffect::HumanTakesOver);
+    let mut estimator = f.estimator();
+    let (door, open, verified) = (f.state("door"), f.action("open"), f.level("verified"));
+    for _ in 0..disapprovals {
+        estimator
+            .observe(&f.dm, door, open, verified, Signal::Disapprove)
+            .unwrap();
+    }
+    estimator.fit();
+    let kappa = f.kappa0(&["none", "verified"]);
+    let lambda = estimator.profile(&f.dm);
+    let agent = Agent::new(kappa.clone(), estimator, config(Exploration::Off));
+    let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
+    let model = cas_solver::SparseSsp::compile(&cas).unwrap();
+    let sol = cas_solver::solve(&model, &solver()).unwrap();
+    let exec = Execution {
+        values: sol.values,
+        policy: sol.policy,
+        forbidden: BTreeSet::new(),
+        refused: BTreeSet::new(),
+    };
+    (f, agent, kappa, lambda, exec)
+}
+
+#[test]
+fn a_tried_level_stays_a_candidate_with_its_belief_probability_of_being_best() {
+    // k ⊖ at the verified door: λ̂(proceed) = 1/(k + 2) under the Beta(1, 1) prior, a belief
+    // Beta(1, k + 1). Take the fewest k for which verified looks worse than none and one more
+    // ⊕ (p̂ → 2/(k + 3)) cannot make it the best: the one-signal test has stopped, while the
+    // belief still gives "verified is best" the probability P(p > p*) = (1 − p*)^(k + 1), and
+    // the Stationary rule keeps it a candidate that often.
+    let setup = |k: usize| {
+        let (f, agent, kappa, lambda, exec) = door_after_disapprovals(k);
+        let (door, open, verified) = (f.state("door"), f.action("open"), f.level("verified"));
+        let index = compose(&f.world(), &kappa, &lambda, "test")
+            .unwrap()
+            .index();
+        let s_bar = index.state(door, f.level("unsupervised"));
+        (f, agent, kappa, lambda, exec, door, open, verified, s_bar)
+    };
+    let stops = |k: usize| {
+        let (f, agent, kappa, lambda, exec, door, open, verified, s_bar) = setup(k);
+        let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
+        let allowed = kappa.allowed(door, open);
+        let q_none = cas
+            .q_value(&exec.values, s_bar, open, f.level("none"))
+            .unwrap();
+        let q_verified = cas.q_value(&exec.values, s_bar, open, verified).unwrap();
+        let one_signal = agent.informative(
+            &cas,
+            &exec,
+            &mut rng(0),
+            GatedScope::OneSignal,
+            s_bar,
+            open,
+            verified,
+            allowed,
+        );
+        q_verified > q_none && !one_signal
+    };
+    let k = (1..40)
+        .find(|&k| stops(k))
+        .expect("the one-signal test stops");
+    let (f, agent, kappa, lambda, exec, door, open, verified, s_bar) = setup(k);
+    let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
+    let q_none = cas
+        .q_value(&exec.values, s_bar, open, f.level("none"))
+        .unwrap();
+    let q_verified = |p: f64| {
+        cas.q_value_with_proceed(&exec.values, s_bar, open, verified, p)
+            .unwrap()
+    };
+    let p_hat = agent
+        .estimator()
+        .predict(&f.dm, door, open, verified)
+        .proceed();
+    assert!((p_hat - 1.0 / (k as f64 + 2.0)).abs() < 1e-12, "{p_hat}");
+    assert!(q_verified(p_hat) > q_none, "verified looks worse now");
+    assert!(
+        q_verified(1.0) < q_none,
+        "a λ exists under which it is the best"
+    );
+    // p*: Q is affine in p.
+    let (q0, q1) = (q_verified(0.0), q_verified(1.0));
+    let p_star = (q0 - q_none) / (q0 - q1);
+    let allowed = kappa.allowed(door, open);
+    let mut r = rng(7);
+    let draws = 20_000;
+    let kept = (0..draws)
+        .filter(|_| {
+            agent.informative(
+                &cas,
+                &exec,
+                &mut r,
+                GatedScope::Stationary,
+                s_bar,
+                open,
+                verified,
+                allowed,
+            )
+        })
+        .count();
+    let want = (1.0 - p_star).powi(k as i32 + 1);
+    let got = kept as f64 / draws as f64;
+    // The binomial standard error at 20 000 draws is below 0.004.
+    assert!(want > 0.05, "k = {k}, p* = {p_star}");
+    assert!(
+        (got - want).abs() < 0.02,
+        "kept {got}, belief gives {want} (k = {k})"
+    );
+}
+
+#[test]
+fn the_belief_probability_of_a_level_falls_as_its_evidence_grows() {
+    // More ⊖ at verified: the belief narrows on a λ under which verified is not the best, and
+    // the share of steps where it stays a candidate falls towards 0 (exploration terminates
+    // because λ̂ converged).
+    let share = |disapprovals: usize| {
+        let (f, agent, kappa, lambda, exec) = door_after_disapprovals(disapprovals);
+        let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
+        let (door, open) = (f.state("door"), f.action("open"));
+        let s_bar = cas.index().state(door, f.level("unsupervised"));
+        let allowed = kappa.allowed(door, open);
+        let mut r = rng(11);
+        let kept = (0..4000)
+            .filter(|_| {
+                agent.informative(
+                    &cas,
+                    &exec,
+                    &mut r,
+                    GatedScope::Stationary,
+                    s_bar,
+                    open,
+                    f.level("verified"),
+                    allowed,
+                )
+            })
+            .count();
+        kept as f64 / 4000.0
+    };
+    let shares: Vec<f64> = [3, 8, 20, 60].into_iter().map(share).collect();
+    assert!(shares.windows(2).all(|w| w[1] <= w[0]), "{shares:?}");
+    assert!(shares[0] > 0.01, "{shares:?}");
+    assert_eq!(shares[3], 0.0, "{shares:?}");
+}
+
+#[test]
+fn a_degenerate_belief_draws_its_mean() {
+    let mut r = rng(3);
+    assert_eq!(draw_belief(0.0, 10.0, &mut r), 0.0);
+    assert_eq!(draw_belief(1.0, 10.0, &mut r), 1.0);
+    assert_eq!(draw_belief(0.3, 0.0, &mut r), 0.3);
+    let mean = (0..20_000)
+        .map(|_| draw_belief(0.3, 10.0, &mut r))
+        .sum::<f64>()
+        / 20_000.0;
+    assert!((mean - 0.3).abs() < 0.01, "{mean}");
+}
