@@ -1,6 +1,7 @@
-//! The module layers of `cas-solver` (docs/ARCHITECTURE.md, "Inside cas-solver"): every
-//! `crate::`/`super::`/`self::` path in its non-test sources points to a module of the same
-//! layer or one below, and the module import graph has no cycle.
+//! The module layers of `cas-solver` and of `cas-experiment`'s runner (docs/ARCHITECTURE.md,
+//! "Inside cas-solver", "Inside cas-experiment"): every `crate::`/`super::`/`self::` path in
+//! their non-test sources points to a module of the same layer or one below, and the module
+//! import graph has no cycle.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -16,6 +17,17 @@ const SOLVER_LAYERS: &[(&str, &[&str])] = &[
     ("solve", &["cache", "solve"]),
     ("envelope", &["envelope"]),
     ("entry", &["entry"]),
+];
+
+/// The modules of `cas-experiment`'s `run`, bottom to top; `run` itself (its `mod.rs`, the
+/// orchestration) is above them all.
+const RUN_LAYERS: &[(&str, &[&str])] = &[
+    ("vocabulary", &["options", "timings", "seeds"]),
+    ("records", &["manifest"]),
+    ("judge", &["judge"]),
+    ("rows", &["task", "rows"]),
+    ("trial", &["trial"]),
+    ("prepare", &["prepare"]),
 ];
 
 /// A module by its path below the crate root (`["methods", "interval"]`); `[]` is the root.
@@ -180,7 +192,7 @@ impl Crate {
                 let module: Module = rel
                     .iter()
                     .map(|c| c.to_string_lossy().into_owned())
-                    .filter(|c| c != "lib")
+                    .filter(|c| c != "lib" && c != "mod")
                     .collect();
                 sources.insert(module, strip(&fs::read_to_string(&path).unwrap()));
             }
@@ -252,23 +264,43 @@ impl Crate {
 /// Every violation of `layers` in `krate`: modules in no layer, paths that resolve to nothing,
 /// imports that point up a layer, and import cycles.
 fn violations(krate: &Crate, layers: &[(&str, &[&str])]) -> Vec<String> {
+    violations_below(krate, &[], layers)
+}
+
+/// [`violations`] among the modules below `prefix` (`[]`: the whole crate), layered by their
+/// first component after it; `prefix` itself, if it is a module, is above every layer.
+fn violations_below(krate: &Crate, prefix: &[&str], layers: &[(&str, &[&str])]) -> Vec<String> {
+    let inside = |m: &Module| m.len() >= prefix.len() && m.iter().zip(prefix).all(|(a, b)| a == b);
     let layer_of = |m: &Module| {
+        if m.len() == prefix.len() {
+            return Some(layers.len());
+        }
         layers
             .iter()
-            .position(|(_, mods)| mods.contains(&m[0].as_str()))
+            .position(|(_, mods)| mods.contains(&m[prefix.len()].as_str()))
     };
     let mut out = Vec::new();
-    for m in krate.files.keys().filter(|m| !m.is_empty()) {
+    for m in krate
+        .files
+        .keys()
+        .filter(|m| m.len() > prefix.len() && inside(m))
+    {
         if layer_of(m).is_none() {
             out.push(format!("module `{}` is in no layer", m.join("::")));
         }
     }
     let (edges, unresolved) = krate.edges();
+    let prefix_path = prefix.join("::");
     out.extend(
         unresolved
             .into_iter()
+            .filter(|u| prefix.is_empty() || u.starts_with(&format!("{prefix_path}::")))
             .map(|u| format!("unresolved path {u}")),
     );
+    let edges: BTreeSet<(Module, Module)> = edges
+        .into_iter()
+        .filter(|(a, b)| inside(a) && inside(b))
+        .collect();
     for (from, to) in &edges {
         if let (Some(a), Some(b)) = (layer_of(from), layer_of(to))
             && b > a
@@ -325,6 +357,26 @@ fn modules_follow_the_declared_layers() {
 }
 
 #[test]
+fn the_runner_modules_follow_the_declared_layers() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/cas-experiment/src");
+    let krate = Crate::read(&src);
+    let run: Vec<&Module> = krate
+        .files
+        .keys()
+        .filter(|m| m.first().is_some_and(|s| s == "run"))
+        .collect();
+    assert!(run.len() > 8, "read only {} modules of run", run.len());
+    let (edges, _) = krate.edges();
+    let inner = edges
+        .iter()
+        .filter(|(a, b)| a.len() > 1 && b.len() > 1 && a[0] == "run" && b[0] == "run")
+        .count();
+    assert!(inner > 10, "found only {inner} import edges inside run");
+    let found = violations_below(&krate, &["run"], RUN_LAYERS);
+    assert!(found.is_empty(), "{found:#?}");
+}
+
+#[test]
 fn the_layer_check_finds_upward_imports_cycles_and_strays() {
     let file = |path: &str, code: &str| {
         let module: Module = path
@@ -360,6 +412,16 @@ fn the_layer_check_finds_upward_imports_cycles_and_strays() {
         vec![
             "module `c` is in no layer".to_string(),
             "`a` (low) imports `b` (high), a layer above".to_string(),
+            "import cycle through `a::x` -> `a::y`".to_string(),
+            "import cycle through `a::y` -> `a::x`".to_string(),
+        ]
+    );
+    // Below a prefix: only its modules, layered by their name under it.
+    let found = violations_below(&krate, &["a"], &[("low", &["y"]), ("high", &["x"])]);
+    assert_eq!(
+        found,
+        vec![
+            "`a::y` (low) imports `a::x` (high), a layer above".to_string(),
             "import cycle through `a::x` -> `a::y`".to_string(),
             "import cycle through `a::y` -> `a::x`".to_string(),
         ]

@@ -131,7 +131,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.overrides.seed,
         trials: args.overrides.trials,
         episodes: args.overrides.episodes,
-        threads: args.threads,
         out: args.resume.or(args.out),
         force: args.force,
         progress: if args.quiet {
@@ -147,7 +146,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         provenance: crate::provenance::provenance(),
     };
     if !loaded.spec.sweep.is_empty() {
-        return run_sweep(&loaded, &options, args.overrides.variant.as_deref());
+        let variant = args.overrides.variant.as_deref();
+        return crate::pool::install(args.threads, || run_sweep(&loaded, &options, variant))?;
     }
     if let Some(v) = &args.overrides.variant {
         anyhow::bail!(
@@ -155,7 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             loaded.spec.name
         );
     }
-    let summary = cas_experiment::run(&loaded, &options)
+    let summary = crate::pool::install(args.threads, || cas_experiment::run(&loaded, &options))?
         .with_context(|| format!("experiment `{}` failed", loaded.spec.name))?;
     println!("run directory: {}", summary.run_dir.display());
     if let RunMode::OnlyTrial(k) = mode {

@@ -12,6 +12,7 @@ mod operate;
 mod overrides;
 mod plan;
 mod plot;
+mod pool;
 mod provenance;
 mod solve;
 mod solve_domain;

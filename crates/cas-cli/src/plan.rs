@@ -78,7 +78,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.overrides.seed,
         trials: args.overrides.trials,
         episodes: args.overrides.episodes,
-        threads: args.threads,
         out: Some(args.out.clone()),
         force: args.force,
         progress: ProgressMode::Quiet,
@@ -99,15 +98,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 loaded.spec.name
             );
         }
-        let spec = cas_experiment::plan(&loaded, &options)
+        // The memory check counts the trials in flight: the jobs' `--threads`.
+        let spec = crate::pool::install(args.threads, || cas_experiment::plan(&loaded, &options))?
             .with_context(|| format!("cannot plan experiment `{}`", loaded.spec.name))?;
         for k in 0..spec.trials {
             writeln!(jobs, "{}", job(&args, None, k)).expect("writing to a String");
         }
         planned.push(format!("{} trials of {}", spec.trials, spec.name));
     } else {
-        let sweep = cas_experiment::run_sweep(&loaded, &options, args.overrides.variant.as_deref())
-            .with_context(|| format!("cannot plan sweep `{}`", loaded.spec.name))?;
+        let variant = args.overrides.variant.as_deref();
+        let sweep = crate::pool::install(args.threads, || {
+            cas_experiment::run_sweep(&loaded, &options, variant)
+        })?
+        .with_context(|| format!("cannot plan sweep `{}`", loaded.spec.name))?;
         for (name, run) in &sweep.runs {
             for k in 0..run.spec.trials {
                 writeln!(jobs, "{}", job(&args, Some(name), k)).expect("writing to a String");

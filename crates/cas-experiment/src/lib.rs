@@ -29,8 +29,8 @@ pub use bundle::{BundleError, Domain, DomainBundle, Problem};
 pub use inspect::{Inspection, Lambda, SolveReport, inspect, solve_domain};
 pub use progress::ProgressMode;
 pub use run::{
-    RunError, RunMode, RunOptions, RunSummary, SolveMs, SolveTimings, TrialSeeds, level_table,
-    plan, run,
+    RunError, RunMode, RunOptions, RunStatus, RunSummary, SolveMs, SolveTimings, TrialRows,
+    TrialSeeds, TrialSink, level_table, plan, run,
 };
 pub use rundir::{GitInfo, Provenance};
 pub use spec::{

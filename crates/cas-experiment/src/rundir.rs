@@ -1,12 +1,11 @@
 //! The runner's own files of a run directory: `manifest.json`, `config.ron`, `inputs/`, and the
-//! helpers around them (UTC timestamps, the binary's provenance, atomic writes, the overwrite
+//! helpers around them (UTC timestamps with jiff, the binary's provenance, atomic writes, the overwrite
 //! guard, the directory's lock, the record of an interrupted run).
 
 use std::fs::{self, TryLockError};
 use std::io::{Read as _, Seek as _, Write as _};
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, PoisonError};
-use std::time::{SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
 
@@ -365,6 +364,38 @@ pub fn begin_sweep(dir: &Path) {
     active().resume_dir = Some(dir.to_path_buf());
 }
 
+/// Where a run directory stands, as `manifest.json`'s `status` says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    /// Prepared by `cas plan`: inputs and config written, no trial run.
+    Planned,
+    /// Trials are running (a full run or a resume).
+    Running,
+    /// A split run's shared manifest: its `--only-trial` processes do not finish it.
+    Partial,
+    /// At least one trial failed.
+    Failed,
+    /// Every trial ran and the run was aggregated, plotted and summarised.
+    Complete,
+    /// Stopped by SIGINT or SIGTERM ([`interrupt`]).
+    Interrupted,
+}
+
+impl RunStatus {
+    /// The status as `manifest.json` spells it (`"running"`, `"partial"`, …).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RunStatus::Planned => "planned",
+            RunStatus::Running => "running",
+            RunStatus::Partial => "partial",
+            RunStatus::Failed => "failed",
+            RunStatus::Complete => "complete",
+            RunStatus::Interrupted => "interrupted",
+        }
+    }
+}
+
 /// Writes the manifest `text` of run directory `dir` atomically, never after [`interrupt`].
 ///
 /// # Errors
@@ -403,7 +434,7 @@ pub fn interrupt() -> Interrupted {
             && let Ok(mut m) = serde_json::from_str::<serde_json::Value>(&text)
             && let Some(status) = m.get_mut("status")
         {
-            *status = serde_json::Value::String("interrupted".into());
+            *status = serde_json::Value::String(RunStatus::Interrupted.as_str().into());
             let text = serde_json::to_string_pretty(&m).expect("a JSON value serialises") + "\n";
             out.marked = write_atomic(&path, text.as_bytes()).is_ok();
         }
@@ -447,50 +478,14 @@ fn remove_own_temporaries(dir: &Path) {
     }
 }
 
-/// A UTC instant, from the system clock.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Utc {
-    /// Seconds since 1970-01-01T00:00:00Z.
-    pub unix_seconds: u64,
+/// RFC 3339 to the second, as the manifest records instants: `2026-12-13T14:05:09Z`.
+pub fn rfc3339(t: jiff::Timestamp) -> String {
+    t.strftime("%Y-%m-%dT%H:%M:%SZ").to_string()
 }
 
-impl Utc {
-    /// Now.
-    pub fn now() -> Utc {
-        Utc {
-            unix_seconds: SystemTime::now()
-                .duration_since(UNIX_EPOCH)
-                .map_or(0, |d| d.as_secs()),
-        }
-    }
-
-    fn parts(self) -> (i64, u32, u32, u64, u64, u64) {
-        let days = (self.unix_seconds / 86_400) as i64;
-        let secs = self.unix_seconds % 86_400;
-        // Howard Hinnant's civil_from_days.
-        let z = days + 719_468;
-        let era = z.div_euclid(146_097);
-        let doe = z.rem_euclid(146_097);
-        let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-        let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-        let mp = (5 * doy + 2) / 153;
-        let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-        let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-        let y = yoe + era * 400 + i64::from(m <= 2);
-        (y, m, d, secs / 3600, secs / 60 % 60, secs % 60)
-    }
-
-    /// RFC 3339: `2026-12-13T14:05:09Z`.
-    pub fn rfc3339(self) -> String {
-        let (y, m, d, hh, mm, ss) = self.parts();
-        format!("{y:04}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}Z")
-    }
-
-    /// For directory names (no colons): `2026-12-13T14-05-09Z`.
-    pub fn dir_name(self) -> String {
-        let (y, m, d, hh, mm, ss) = self.parts();
-        format!("{y:04}-{m:02}-{d:02}T{hh:02}-{mm:02}-{ss:02}Z")
-    }
+/// An instant for a directory name (no colons): `2026-12-13T14-05-09Z`.
+pub fn dir_stamp(t: jiff::Timestamp) -> String {
+    t.strftime("%Y-%m-%dT%H-%M-%SZ").to_string()
 }
 
 /// The code revision a binary was built from.
@@ -536,11 +531,14 @@ mod tests {
 
     #[test]
     fn utc_formats_known_instants() {
-        let t = |s| Utc { unix_seconds: s };
-        assert_eq!(t(0).rfc3339(), "1970-01-01T00:00:00Z");
-        assert_eq!(t(951_782_400).rfc3339(), "2000-02-29T00:00:00Z");
-        assert_eq!(t(1_797_174_309).rfc3339(), "2026-12-13T15:05:09Z");
-        assert_eq!(t(1_797_174_309).dir_name(), "2026-12-13T15-05-09Z");
+        let t = |s| jiff::Timestamp::from_second(s).unwrap();
+        assert_eq!(rfc3339(t(0)), "1970-01-01T00:00:00Z");
+        assert_eq!(rfc3339(t(951_782_400)), "2000-02-29T00:00:00Z");
+        assert_eq!(rfc3339(t(1_797_174_309)), "2026-12-13T15:05:09Z");
+        assert_eq!(dir_stamp(t(1_797_174_309)), "2026-12-13T15-05-09Z");
+        // Sub-second parts are cut, never rounded.
+        let late = jiff::Timestamp::new(1_797_174_309, 999_999_999).unwrap();
+        assert_eq!(rfc3339(late), "2026-12-13T15:05:09Z");
     }
 
     #[test]
@@ -560,5 +558,22 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(left, [LOCK_FILE], "only the lock file is left");
+    }
+
+    #[test]
+    fn statuses_are_spelt_as_in_the_manifest() {
+        for s in [
+            RunStatus::Planned,
+            RunStatus::Running,
+            RunStatus::Partial,
+            RunStatus::Failed,
+            RunStatus::Complete,
+            RunStatus::Interrupted,
+        ] {
+            assert_eq!(
+                serde_json::to_value(s).unwrap(),
+                serde_json::Value::String(s.as_str().into())
+            );
+        }
     }
 }

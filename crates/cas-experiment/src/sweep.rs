@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::run::{RunError, RunMode, RunOptions, RunSummary, default_out, run};
-use crate::rundir::{self, Utc, write_atomic};
+use crate::rundir::{self, write_atomic};
 use crate::spec::{LoadedSpec, Setting, SpecOrigin};
 
 /// What a sweep run reports.
@@ -68,7 +68,7 @@ pub fn run_sweep(
     };
     let dir = match (&options.out, options.mode) {
         (Some(out), _) => out.clone(),
-        (None, RunMode::Full) => default_out(&spec.name, Utc::now()),
+        (None, RunMode::Full) => default_out(&spec.name, jiff::Timestamp::now()),
         (None, mode) => return Err(RunError::NeedsOut(mode.flag())),
     };
     // The sweep directory is held for the whole sweep (each variant's run locks its own).

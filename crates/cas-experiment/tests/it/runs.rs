@@ -198,10 +198,19 @@ fn one_two_and_four_threads_give_byte_identical_results() {
         .into_iter()
         .map(|threads| {
             let dir = tmp.path().join(format!("threads-{threads}"));
-            run("campus-random", &dir, |o| {
-                budget(o);
-                o.threads = Some(threads);
-            });
+            // The runner uses the caller's pool.
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let summary = pool.install(|| run("campus-random", &dir, budget));
+            let manifest: serde_json::Value =
+                serde_json::from_slice(&fs::read(summary.run_dir.join("manifest.json")).unwrap())
+                    .unwrap();
+            assert_eq!(
+                manifest["threads"], threads,
+                "the manifest records the pool's size"
+            );
             (threads, dir)
         })
         .collect();
