@@ -14,7 +14,6 @@ use std::sync::OnceLock;
 
 use cas_autonomy::KappaRules;
 use cas_compose::CasConfig;
-use cas_experiment::Domain;
 use cas_feedback::{FeedbackConfig, HumanTruth};
 
 use cas_domain::{FileError, SourceFile};
@@ -120,13 +119,8 @@ pub fn loader(file: &str, data: &[u8]) {
         let result = match file {
             "kappa.ron" => KappaRules::load(&src, dm, lv).map(|k| drop(k.profile(dm, lv))),
             "feedback.ron" => {
-                let loaded = match &bundle.domain {
-                    Domain::Av(av) => {
-                        let takeover = |s, a| av.takeover(s, a);
-                        FeedbackConfig::load_with_takeover(&src, dm, lv, Some(&takeover))
-                    }
-                    Domain::Campus(_) => FeedbackConfig::load(&src, dm, lv),
-                };
+                let takeover = bundle.domain.takeover();
+                let loaded = FeedbackConfig::load_with_takeover(&src, dm, lv, takeover.as_deref());
                 loaded.map(|f| {
                     f.estimator(dm, lv)
                         .expect("a loaded feedback.ron builds its estimator");

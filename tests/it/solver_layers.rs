@@ -25,7 +25,7 @@ const RUN_LAYERS: &[(&str, &[&str])] = &[
     ("vocabulary", &["options", "timings", "seeds"]),
     ("records", &["manifest"]),
     ("judge", &["judge"]),
-    ("rows", &["task", "rows"]),
+    ("rows", &["rows"]),
     ("trial", &["trial"]),
     ("prepare", &["prepare"]),
 ];
@@ -365,13 +365,13 @@ fn the_runner_modules_follow_the_declared_layers() {
         .keys()
         .filter(|m| m.first().is_some_and(|s| s == "run"))
         .collect();
-    assert!(run.len() > 8, "read only {} modules of run", run.len());
+    assert!(run.len() > 7, "read only {} modules of run", run.len());
     let (edges, _) = krate.edges();
     let inner = edges
         .iter()
         .filter(|(a, b)| a.len() > 1 && b.len() > 1 && a[0] == "run" && b[0] == "run")
         .count();
-    assert!(inner > 10, "found only {inner} import edges inside run");
+    assert!(inner > 6, "found only {inner} import edges inside run");
     let found = violations_below(&krate, &["run"], RUN_LAYERS);
     assert!(found.is_empty(), "{found:#?}");
 }

@@ -48,6 +48,9 @@ impl<'de, V: Deserialize<'de>> Deserialize<'de> for Entries<V> {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct DomainFile {
+    /// `av-passing`, if given (the runner's bundle picks this loader by it).
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    kind: Option<String>,
     name: String,
     costs: CostsFile,
     road: RoadFile,
@@ -415,6 +418,14 @@ impl Spec {
 }
 
 fn validate(pr: &mut Problems, f: DomainFile) -> Option<Spec> {
+    if let Some(kind) = &f.kind
+        && kind != "av-passing"
+    {
+        pr.at(
+            &["kind"],
+            format!("kind `{kind}`: this file is read as an AV domain, whose kind is `av-passing`"),
+        );
+    }
     check_name(pr, &["name"], "model name", &f.name);
     for (field, cost) in [("step", f.costs.step), ("crash", f.costs.crash)] {
         if !(cost.is_finite() && cost >= 0.0) {

@@ -9,6 +9,9 @@ use serde::de::{self, MapAccess, Visitor};
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct DomainFile {
+    /// `campus`, if given (the runner's bundle picks this loader by it).
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) kind: Option<String>,
     pub(crate) name: String,
     pub(crate) map: Vec<String>,
     pub(crate) legend: Legend,

@@ -64,6 +64,14 @@ pub(crate) fn validate(file: &SourceFile, limits: Limits) -> Result<World, Vec<F
     let loc = Locator::new(file);
     let mut errs = Problems::new();
     let map_at = || loc.field(None, "map");
+    if let Some(kind) = &raw.kind
+        && kind != "campus"
+    {
+        errs.push(loc.error(
+            loc.field(None, "kind"),
+            format!("kind `{kind}`: this file is read as a campus domain, whose kind is `campus`"),
+        ));
+    }
 
     // Size first: nothing below should allocate per cell for an absurd map.
     let n_rows = raw.map.len();

@@ -150,7 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         let guard = TerminalGuard::enter().context("cannot set up the terminal")?;
         let scene = Scene {
-            domain: &session.bundle.domain,
+            domain: session.bundle.domain.as_ref(),
             dm: &session.dm,
             levels,
         };

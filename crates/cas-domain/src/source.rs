@@ -686,9 +686,42 @@ fn memchr_all(b: &[u8], byte: u8) -> impl Iterator<Item = usize> + '_ {
         .map(|(k, _)| k)
 }
 
+/// For an optional field written without `Some(…)` (RON requires it for an `Option` unless the
+/// file enables `implicit_some`): `#[serde(default, deserialize_with =
+/// "cas_domain::present")] kind: Option<String>` reads `kind: "campus"` as `Some("campus")`
+/// and an absent field as `None`.
+///
+/// # Errors
+/// The value's own deserialisation error.
+pub fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    T::deserialize(d).map(Some)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_present_field_needs_no_some() {
+        #[derive(Debug, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Kind {
+            #[serde(default, deserialize_with = "present")]
+            kind: Option<String>,
+        }
+        let parse = |text: &str| SourceFile::new("k.ron", text).parse_all::<Kind>();
+        assert_eq!(
+            parse("(kind: \"campus\")").unwrap().kind.as_deref(),
+            Some("campus")
+        );
+        assert_eq!(parse("()").unwrap().kind, None);
+        let e = parse("(kind: 3)").unwrap_err();
+        assert!(e[0].to_string().starts_with("k.ron:1:"), "{}", e[0]);
+    }
 
     #[derive(Debug, serde::Deserialize)]
     #[serde(deny_unknown_fields)]

@@ -2,22 +2,25 @@
 //!
 //! A domain directory holds six RON files (docs/domain-files.md), each parsed by its owner
 //! crate's loader, so every error keeps that loader's `file:line:col`. This module only reads
-//! the files, decides which domain `domain.ron` describes, collects *all* problems before
-//! failing, and hands the domain's own takeover τ to the feedback loader where the domain has
-//! one (`human_transition: DomainTakeover`; for the AV, `cas_av::AvPassing::takeover`).
+//! the files, loads `domain.ron` with the loader of the kind it names ([`crate::domain`]),
+//! collects *all* problems before failing, and hands the domain's own takeover τ to the
+//! feedback loader where the domain has one (`human_transition: DomainTakeover`; for the AV,
+//! `cas_av::AvPassing::takeover`).
 
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use std::sync::Arc;
+
 use cas_autonomy::{AutonomyProfile, KappaRules, Levels, LevelsConfig};
-use cas_av::AvPassing;
-use cas_campus::Campus;
 use cas_compose::CasConfig;
-use cas_domain::{DomainModel, FileError, SourceFile, StateId};
+use cas_domain::{DomainModel, FileError, SourceFile};
 use cas_feedback::{FeedbackConfig, FeedbackEstimator, HumanTruth};
 use serde::Deserialize;
 use serde::de::{Deserializer, IgnoredAny};
+
+use crate::domain::TaskDomain;
 
 /// The κ₀ file a domain directory is loaded with unless another is named.
 pub const DEFAULT_KAPPA: &str = "kappa.ron";
@@ -82,44 +85,6 @@ fn render(problems: &[Problem]) -> String {
         .join("\n")
 }
 
-/// Which world a domain directory describes.
-#[derive(Clone, Debug)]
-pub enum Domain {
-    /// The campus delivery robot (`cas-campus`; its `domain.ron` has a `map`).
-    Campus(Campus),
-    /// AV obstacle passing (`cas-av`; its `domain.ron` has `locations`).
-    Av(AvPassing),
-}
-
-impl Domain {
-    /// `campus` or `av-passing`.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Domain::Campus(_) => "campus",
-            Domain::Av(_) => "av-passing",
-        }
-    }
-
-    /// The domain model of the file's default task (campus: its `task`; AV: the first
-    /// location's start). Every task model has the same states, ids and rows.
-    pub fn base_model(&self) -> &DomainModel {
-        match self {
-            Domain::Campus(c) => c.model(),
-            Domain::Av(av) => av.domain_model(),
-        }
-    }
-
-    /// The grid cell `(row, col)` of state `s` (campus); `None` for the AV.
-    pub fn cell_of(&self, s: StateId) -> Option<(u32, u32)> {
-        match self {
-            Domain::Campus(c) => c
-                .cell_of(s)
-                .map(|(r, col)| (u32::try_from(r).unwrap_or(u32::MAX), col as u32)),
-            Domain::Av(_) => None,
-        }
-    }
-}
-
 /// Every part of a whole CAS, loaded from one domain directory.
 ///
 /// The agent-side parts ([`DomainBundle::kappa`], [`DomainBundle::feedback`]) and the simulated
@@ -128,8 +93,8 @@ impl Domain {
 pub struct DomainBundle {
     /// Where the files came from (a directory, or the label of bundled sources).
     pub dir: PathBuf,
-    /// The world and its domain model.
-    pub domain: Domain,
+    /// The world and its domain model, as the kind `domain.ron` names loaded it.
+    pub domain: Arc<dyn TaskDomain>,
     /// `levels.ron`: ℒ and μ.
     pub levels: LevelsConfig,
     /// `kappa.ron` (or the κ₀ file named instead): the κ₀ rules.
@@ -154,9 +119,12 @@ impl<'de> Deserialize<'de> for Present {
     }
 }
 
-/// Only the fields that tell the two domain formats apart; the rest is ignored.
+/// The field that names the kind, and the fields that tell the two older formats apart (a file
+/// written before `kind` existed); the rest is ignored.
 #[derive(Deserialize)]
 struct KindProbe {
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    kind: Option<String>,
     #[serde(default)]
     map: Present,
     #[serde(default)]
@@ -231,22 +199,18 @@ impl DomainBundle {
     /// # Errors
     /// A domain or a κ₀ file that is not bundled (the message lists what is).
     pub fn bundled(domain: &str, kappa: &str) -> Result<DomainBundle, BundleError> {
-        let (dir, files): (&str, &[(&str, &str)]) = match domain {
-            "campus" => ("domains/campus", &cas_campus::bundled::FILES),
-            "av-passing" => ("domains/av-passing", &cas_av::bundled::FILES),
-            other => {
-                let mean = crate::suggest::closest(other, BUNDLED_DOMAINS);
-                return Err(BundleError {
-                    problems: vec![Problem::Io {
-                        path: PathBuf::from(other),
-                        message: format!(
-                            "not a bundled domain (bundled: {}){}",
-                            BUNDLED_DOMAINS.join(", "),
-                            crate::suggest::did_you_mean(mean)
-                        ),
-                    }],
-                });
-            }
+        let Some((dir, files)) = crate::domain::kind(domain).and_then(|k| k.bundled) else {
+            let mean = crate::suggest::closest(domain, BUNDLED_DOMAINS);
+            return Err(BundleError {
+                problems: vec![Problem::Io {
+                    path: PathBuf::from(domain),
+                    message: format!(
+                        "not a bundled domain (bundled: {}){}",
+                        BUNDLED_DOMAINS.join(", "),
+                        crate::suggest::did_you_mean(mean)
+                    ),
+                }],
+            });
         };
         let mut sources = Vec::new();
         let mut problems = Vec::new();
@@ -314,10 +278,14 @@ impl DomainBundle {
         let kappa = KappaRules::load(kappa_src, dm, lv)
             .map_err(|es| problems.extend(located(es)))
             .ok();
-        let feedback = load_feedback(feedback_src, &domain, lv)
-            .map_err(|es| problems.extend(located(es)))
-            .ok();
-        let truth = HumanTruth::load(human_src, dm, lv)
+        let takeover = domain.takeover();
+        let feedback =
+            FeedbackConfig::load_with_takeover(feedback_src, dm, lv, takeover.as_deref())
+                .map_err(|es| problems.extend(located(es)))
+                .ok();
+        drop(takeover);
+        let truth = domain
+            .load_truth(human_src, lv)
             .map_err(|es| problems.extend(located(es)))
             .ok();
         match (kappa, feedback, cas, truth) {
@@ -350,6 +318,12 @@ impl DomainBundle {
         self.domain.base_model()
     }
 
+    /// The domain as its concrete type `T` (`cas_campus::Campus`, `cas_av::AvPassing`, or a
+    /// downstream kind's), `None` if it is another.
+    pub fn domain_as<T: 'static>(&self) -> Option<&T> {
+        self.domain.as_any().downcast_ref::<T>()
+    }
+
     /// κ₀ over `dm` (the base model or any task model of this domain).
     pub fn kappa0(&self, dm: &DomainModel) -> AutonomyProfile {
         self.kappa.profile(dm, self.levels())
@@ -379,51 +353,39 @@ fn located(errors: Vec<FileError>) -> impl Iterator<Item = Problem> {
     errors.into_iter().map(Problem::File)
 }
 
-fn load_domain(src: &SourceFile) -> Result<Domain, Vec<Problem>> {
+/// `domain.ron` through the loader of the kind it names (`kind: "campus"`); a file without
+/// `kind`, written before the field existed, is a campus file if it has a `map` and an AV file
+/// if it has `locations`.
+fn load_domain(src: &SourceFile) -> Result<Arc<dyn TaskDomain>, Vec<Problem>> {
     let probe: KindProbe = src
         .parse_all()
         .map_err(|e| e.into_iter().map(Problem::File).collect::<Vec<_>>())?;
-    match (probe.map.0, probe.locations.0) {
-        (true, false) => Campus::from_sources(src).map(Domain::Campus).map_err(|e| {
-            let located = e.file_errors();
-            if located.is_empty() {
-                vec![Problem::File(src.error(e.to_string()))]
-            } else {
-                located.iter().cloned().map(Problem::File).collect()
-            }
-        }),
-        (false, true) => AvPassing::from_sources(src).map(Domain::Av).map_err(|e| {
-            let located = e.problems();
-            if located.is_empty() {
-                vec![Problem::File(src.error(e.to_string()))]
-            } else {
-                located.iter().cloned().map(Problem::File).collect()
-            }
-        }),
-        (has_map, has_locations) => Err(vec![Problem::File(src.error_at_start(format!(
-            "cannot tell which domain this is: a campus file has a `map` field, an AV file a \
-             `locations` field; this one has {}",
-            match (has_map, has_locations) {
-                (true, true) => "both",
-                _ => "neither",
-            }
-        )))]),
-    }
-}
-
-/// `feedback.ron` through its owner's loader, offering the domain's own takeover τ where the
-/// domain has one (the AV's `takeover`, as its `domain.ron` configures it), so `human_transition: DomainTakeover` resolves there
-/// and is a located error elsewhere.
-fn load_feedback(
-    src: &SourceFile,
-    domain: &Domain,
-    levels: &Levels,
-) -> Result<FeedbackConfig, Vec<FileError>> {
-    match domain {
-        Domain::Av(av) => {
-            let takeover = |s: StateId, a| av.takeover(s, a);
-            FeedbackConfig::load_with_takeover(src, domain.base_model(), levels, Some(&takeover))
+    let kind = match (&probe.kind, probe.map.0, probe.locations.0) {
+        (Some(name), _, _) => crate::domain::kind(name).ok_or_else(|| {
+            let names: Vec<&str> = crate::domain::KINDS.iter().map(|k| k.name).collect();
+            vec![Problem::File(src.error_at(
+                "kind",
+                0,
+                format!(
+                    "unknown domain kind `{name}` (known: {}){}",
+                    names.join(", "),
+                    crate::suggest::did_you_mean(crate::suggest::closest(name, names))
+                ),
+            ))]
+        })?,
+        (None, true, false) => crate::domain::kind("campus").expect("a built-in kind"),
+        (None, false, true) => crate::domain::kind("av-passing").expect("a built-in kind"),
+        (None, has_map, has_locations) => {
+            return Err(vec![Problem::File(src.error_at_start(format!(
+                "cannot tell which domain this is: say `kind: \"campus\"` or `kind: \"av-passing\"` \
+                 (a file without `kind` is a campus file if it has a `map` field, an AV file if \
+                 it has `locations`; this one has {})",
+                match (has_map, has_locations) {
+                    (true, true) => "both",
+                    _ => "neither",
+                }
+            )))]);
         }
-        Domain::Campus(_) => FeedbackConfig::load(src, domain.base_model(), levels),
-    }
+    };
+    (kind.load)(src).map_err(|es| es.into_iter().map(Problem::File).collect())
 }

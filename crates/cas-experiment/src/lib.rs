@@ -5,9 +5,10 @@
 //! the learning loop over seeded, parallel trials and writes a run directory ([`mod@run`]).
 //!
 //! # Design decisions
-//! - Every file of a domain directory is parsed by its owner crate; this crate only decides which
-//!   domain `domain.ron` describes (a campus file has `map`, an AV file `locations`) and collects
-//!   every problem before failing.
+//! - Every file of a domain directory is parsed by its owner crate; this crate only picks the
+//!   loader of the kind `domain.ron` names (`kind: "campus"`; [`domain::KINDS`]), and collects
+//!   every problem before failing. The runner, `cas inspect`/`solve`/`operate` see the domain
+//!   only through the [`TaskDomain`] trait.
 //! - Randomness: trial K of a run with base seed B draws from `ChaCha8Rng::seed_from_u64(B)` on
 //!   streams 3K (the agent: execution and exploration), 3K + 1 (the simulated human's noise) and
 //!   3K + 2 (the task draws), so results do not depend on the thread count or on the order trials
@@ -16,6 +17,7 @@
 //!   `summary.md`, which are byte-identical for the same spec and seed.
 
 pub mod bundle;
+pub mod domain;
 pub mod inspect;
 pub mod limits;
 mod progress;
@@ -25,7 +27,8 @@ pub mod spec;
 pub mod suggest;
 pub mod sweep;
 
-pub use bundle::{BundleError, Domain, DomainBundle, Problem};
+pub use bundle::{BundleError, DomainBundle, Problem};
+pub use domain::{DomainKind, Picture, Task, TaskChoice, TaskDomain, TaskSpec};
 pub use inspect::{Inspection, Lambda, SolveReport, inspect, solve_domain};
 pub use progress::ProgressMode;
 pub use run::{

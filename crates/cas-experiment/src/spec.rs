@@ -13,7 +13,8 @@ use cas_report::PaperReference;
 use cas_solver::{Method, SolverConfig};
 use serde::{Deserialize, Serialize};
 
-use crate::bundle::{BundleError, Domain, DomainBundle};
+use crate::bundle::{BundleError, DomainBundle};
+pub use crate::domain::TaskSpec;
 
 /// The bundled specs: (name, text), in documentation order.
 pub const BUILTIN: [(&str, &str); 5] = [
@@ -164,24 +165,6 @@ impl Setting {
             Setting::Competence(_) => "Competence",
         }
     }
-}
-
-/// How an episode's task is chosen.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum TaskSpec {
-    /// Campus: always from room `start` to room `goal`.
-    Fixed {
-        /// The start room.
-        start: String,
-        /// The goal room.
-        goal: String,
-    },
-    /// Campus: start ≠ goal drawn uniformly over the rooms, every episode.
-    RandomRooms,
-    /// AV: always at this location.
-    Location(String),
-    /// AV: a location drawn uniformly, every episode.
-    RandomLocation,
 }
 
 /// The exploration rule (mirrors `cas_agent::Exploration`).
@@ -782,38 +765,22 @@ impl ExperimentSpec {
     /// Whether the task fits the domain (kind, room and location names).
     fn check_task(&self, bundle: &DomainBundle, src: &SourceFile) -> Result<(), FileError> {
         let at = |message: String| src.error_at("task", 0, message);
-        match (&self.task, &bundle.domain) {
-            (TaskSpec::Fixed { start, goal }, Domain::Campus(c)) => {
-                c.domain_model(start, goal)
-                    .map_err(|e| at(format!("task: {e}")))?;
-                Ok(())
-            }
-            (TaskSpec::RandomRooms, Domain::Campus(c)) => {
-                if c.rooms().len() < 2 {
-                    return Err(at("task: RandomRooms needs at least two rooms".into()));
-                }
-                let bad = c.unreachable_pairs();
-                match bad.first() {
-                    None => Ok(()),
-                    Some((s, g)) => Err(at(format!(
-                        "task: RandomRooms needs every pair of rooms to be solvable; {} are not \
-                         (first: `{s}` → `{g}`)",
-                        bad.len()
-                    ))),
-                }
-            }
-            (TaskSpec::Location(name), Domain::Av(av)) => {
-                av.location(name).map_err(|e| at(format!("task: {e}")))?;
-                Ok(())
-            }
-            (TaskSpec::RandomLocation, Domain::Av(_)) => Ok(()),
-            (task, domain) => Err(at(format!(
-                "task {} does not fit the {} domain (campus: Fixed, RandomRooms; av-passing: \
-                 Location, RandomLocation)",
-                task_name(task),
-                domain.kind()
-            ))),
+        let domain = &bundle.domain;
+        if !domain.tasks().contains(&self.task.name()) {
+            let kinds: Vec<String> = crate::domain::KINDS
+                .iter()
+                .map(|k| format!("{}: {}", k.name, k.tasks.join(", ")))
+                .collect();
+            return Err(at(format!(
+                "task {} does not fit the {} domain ({})",
+                self.task.name(),
+                domain.kind(),
+                kinds.join("; ")
+            )));
         }
+        domain
+            .check_task(&self.task)
+            .map_err(|e| at(format!("task: {e}")))
     }
 
     /// The spec with the `--quick` budget and explicit overrides applied.
@@ -880,15 +847,6 @@ fn exploration_name(e: &ExplorationSpec) -> &'static str {
         ExplorationSpec::Gated { .. } => "Gated",
         ExplorationSpec::Authors { .. } => "Authors",
         ExplorationSpec::Off => "Off",
-    }
-}
-
-fn task_name(task: &TaskSpec) -> &'static str {
-    match task {
-        TaskSpec::Fixed { .. } => "Fixed",
-        TaskSpec::RandomRooms => "RandomRooms",
-        TaskSpec::Location(_) => "Location",
-        TaskSpec::RandomLocation => "RandomLocation",
     }
 }
 

@@ -10,7 +10,7 @@ use cas_agent::{
 use cas_autonomy::{AutonomyProfile, Level};
 use cas_domain::{ActionId, DomainModel, Ssp, StateId};
 use cas_experiment::spec::TaskSpec;
-use cas_experiment::{BundleError, Domain, DomainBundle, LoadedSpec, SpecError};
+use cas_experiment::{BundleError, DomainBundle, LoadedSpec, SpecError, TaskChoice};
 use cas_feedback::{Human, Signal};
 use cas_solver::SolverConfig;
 use rand::SeedableRng;
@@ -255,38 +255,15 @@ fn task_model(
     task: Option<&TaskSpec>,
     options: &SessionOptions,
 ) -> Result<(DomainModel, String), OperatorError> {
-    let bad = |m: String| OperatorError::Task(m);
-    match &bundle.domain {
-        Domain::Campus(c) => {
-            if options.location.is_some() {
-                return Err(bad("--location is for the AV domain, not campus".into()));
-            }
-            let (spec_start, spec_goal) = match task {
-                Some(TaskSpec::Fixed { start, goal }) => (start.as_str(), goal.as_str()),
-                _ => c.task(),
-            };
-            let start = options.start.as_deref().unwrap_or(spec_start);
-            let goal = options.goal.as_deref().unwrap_or(spec_goal);
-            let dm = c
-                .domain_model(start, goal)
-                .map_err(|e| bad(e.to_string()))?;
-            Ok((dm, format!("{start} → {goal}")))
-        }
-        Domain::Av(av) => {
-            if options.start.is_some() || options.goal.is_some() {
-                return Err(bad(
-                    "--start and --goal are for the campus domain; the AV takes --location".into(),
-                ));
-            }
-            let location = match (&options.location, task) {
-                (Some(l), _) => l.clone(),
-                (None, Some(TaskSpec::Location(l))) => l.clone(),
-                _ => av.locations()[0].name().to_string(),
-            };
-            let dm = av.model_for(&location).map_err(|e| bad(e.to_string()))?;
-            Ok((dm, location))
-        }
-    }
+    let choice = TaskChoice {
+        start: options.start.as_deref(),
+        goal: options.goal.as_deref(),
+        location: options.location.as_deref(),
+    };
+    bundle
+        .domain
+        .session_task(task, &choice)
+        .map_err(OperatorError::Task)
 }
 
 /// A human a session can run: an [`ObservedHuman`] told where each episode starts

@@ -1,5 +1,5 @@
 //! The operator's screen as a pure function of what the operator knows ([`Screen`]), drawn
-//! with ratatui: a title, the map (campus) or road scene (AV), the state and the agent's
+//! with ratatui: a title, the domain's map (campus) or scene (AV road), the state and the agent's
 //! intention, the question and its keys, and the last answers.
 
 use std::collections::VecDeque;
@@ -7,7 +7,7 @@ use std::collections::VecDeque;
 use cas_agent::StepStart;
 use cas_autonomy::{AutonomyProfile, Level, Levels, Mode};
 use cas_domain::{DomainModel, StateId};
-use cas_experiment::Domain;
+use cas_experiment::{Picture, TaskDomain};
 use cas_feedback::{FeedbackProfile, Signal};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -18,8 +18,8 @@ use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
 /// The world being drawn: the domain (for its map or road), the task's model and ℒ.
 #[derive(Clone, Copy)]
 pub struct Scene<'a> {
-    /// The domain (campus map or AV road).
-    pub domain: &'a Domain,
+    /// The domain (its map or scene: [`TaskDomain::picture`]).
+    pub domain: &'a dyn TaskDomain,
     /// The task's domain model (names, features, goal).
     pub dm: &'a DomainModel,
     /// ℒ.
@@ -74,33 +74,20 @@ impl Screen {
     }
 }
 
-/// The map's characters: `#` blocked, `.` free, a room's letter, `+` door, `=` crosswalk, `*`
-/// visited this episode, `G` the goal, `@` the agent.
+/// The map's characters: the domain's [`Picture::Map`] (campus: `#` blocked, `.` free, a
+/// room's letter, `+` door, `=` crosswalk) with `*` visited this episode, `G` the goal, `@` the
+/// agent; empty for a domain without a map.
 pub fn campus_rows(scene: &Scene<'_>, screen: &Screen) -> Vec<String> {
-    let Domain::Campus(c) = scene.domain else {
+    let Picture::Map(mut grid) = scene.domain.picture() else {
         return Vec::new();
     };
-    let (rows, cols) = c.map_size();
-    let mut grid = vec![vec!['#'; cols]; rows];
-    for (r, line) in grid.iter_mut().enumerate() {
-        for (col, ch) in line.iter_mut().enumerate() {
-            if c.states_at(r, col).next().is_some() {
-                *ch = '.';
-            }
-        }
-    }
-    for d in c.doors() {
-        grid[d.cell.0][d.cell.1] = '+';
-    }
-    for x in c.crosswalks() {
-        grid[x.cell.0][x.cell.1] = '=';
-    }
-    for room in c.rooms() {
-        grid[room.cell.0][room.cell.1] = room.name.chars().next().unwrap_or('?');
-    }
     let mut put = |s: StateId, ch: char| {
-        if let Some((r, col)) = c.cell_of(s) {
-            grid[r][col] = ch;
+        if let Some((r, col)) = scene.domain.cell_of(s)
+            && let Some(cell) = grid
+                .get_mut(r as usize)
+                .and_then(|line| line.get_mut(col as usize))
+        {
+            *cell = ch;
         }
     };
     for &s in &screen.trail {
@@ -115,11 +102,11 @@ pub fn campus_rows(scene: &Scene<'_>, screen: &Screen) -> Vec<String> {
     grid.into_iter().map(|r| r.into_iter().collect()).collect()
 }
 
-/// The lines of the left pane: the campus map (scrolled to keep the agent in `area`) or the AV
-/// road scene.
+/// The lines of the left pane: the map (scrolled to keep the agent in `area`) or the state's
+/// scene.
 fn world_lines(scene: &Scene<'_>, screen: &Screen, area: Rect) -> Vec<Line<'static>> {
-    match scene.domain {
-        Domain::Campus(_) => {
+    match scene.domain.picture() {
+        Picture::Map(_) => {
             let rows = campus_rows(scene, screen);
             let height = usize::from(area.height.saturating_sub(2)).max(1);
             let width = usize::from(area.width.saturating_sub(2)).max(1);
@@ -163,9 +150,11 @@ fn world_lines(scene: &Scene<'_>, screen: &Screen, area: Rect) -> Vec<Line<'stat
                 })
                 .collect()
         }
-        Domain::Av(av) => match &screen.at {
-            Some(at) => av
+        Picture::Scene { .. } => match &screen.at {
+            Some(at) => scene
+                .domain
                 .scene(at.state)
+                .unwrap_or_default()
                 .lines()
                 .map(|l| Line::from(l.to_string()))
                 .collect(),
@@ -176,9 +165,11 @@ fn world_lines(scene: &Scene<'_>, screen: &Screen, area: Rect) -> Vec<Line<'stat
 
 /// The width the left pane needs (with its border).
 fn world_width(scene: &Scene<'_>) -> u16 {
-    match scene.domain {
-        Domain::Campus(c) => u16::try_from(c.map_size().1 + 2).unwrap_or(u16::MAX),
-        Domain::Av(_) => 46,
+    match scene.domain.picture() {
+        Picture::Map(grid) => {
+            u16::try_from(grid.first().map_or(0, Vec::len) + 2).unwrap_or(u16::MAX)
+        }
+        Picture::Scene { width, .. } => width.saturating_add(2),
     }
 }
 
@@ -302,9 +293,9 @@ pub fn render(frame: &mut Frame<'_>, scene: &Scene<'_>, screen: &Screen) {
     let [left, right] =
         Layout::horizontal([Constraint::Length(world_width(scene)), Constraint::Min(30)])
             .areas(body);
-    let world_title = match scene.domain {
-        Domain::Campus(_) => " map ",
-        Domain::Av(_) => " road ",
+    let world_title = match scene.domain.picture() {
+        Picture::Map(_) => " map ",
+        Picture::Scene { title, .. } => title,
     };
     frame.render_widget(
         Paragraph::new(world_lines(scene, screen, left))

@@ -4,7 +4,8 @@
 use cas_agent::StepStart;
 use cas_autonomy::Level;
 use cas_domain::Ssp;
-use cas_experiment::{Domain, DomainBundle};
+use cas_experiment::DomainBundle;
+use cas_experiment::domain::{AvPassing, Campus};
 use cas_feedback::FeedbackProfile;
 use cas_operator::view::{Prompt, Scene, Screen, campus_rows, render};
 use ratatui::Terminal;
@@ -33,12 +34,10 @@ fn step_at(dm: &cas_domain::DomainModel, s: cas_domain::StateId, level: Level) -
 #[test]
 fn the_campus_map_shows_the_agent_the_goal_and_the_trail() {
     let bundle = DomainBundle::bundled_campus().unwrap();
-    let Domain::Campus(c) = &bundle.domain else {
-        unreachable!()
-    };
+    let c: &Campus = bundle.domain_as().unwrap();
     let dm = c.domain_model("d", "a").unwrap();
     let scene = Scene {
-        domain: &bundle.domain,
+        domain: bundle.domain.as_ref(),
         dm: &dm,
         levels: bundle.levels(),
     };
@@ -62,9 +61,7 @@ fn the_campus_map_shows_the_agent_the_goal_and_the_trail() {
 #[test]
 fn the_screen_shows_the_state_the_plan_lambda_kappa_and_the_keys() {
     let bundle = DomainBundle::bundled_campus().unwrap();
-    let Domain::Campus(c) = &bundle.domain else {
-        unreachable!()
-    };
+    let c: &Campus = bundle.domain_as().unwrap();
     let dm = c.model().clone();
     let levels = bundle.levels();
     let door = c.states_at(6, 5).next().unwrap();
@@ -88,7 +85,7 @@ fn the_screen_shows_the_state_the_plan_lambda_kappa_and_the_keys() {
     };
     screen.note("step 4: granted".into());
     let scene = Scene {
-        domain: &bundle.domain,
+        domain: bundle.domain.as_ref(),
         dm: &dm,
         levels,
     };
@@ -114,9 +111,7 @@ fn the_screen_shows_the_state_the_plan_lambda_kappa_and_the_keys() {
 #[test]
 fn the_av_pane_is_the_road_scene() {
     let bundle = DomainBundle::bundled_av().unwrap();
-    let Domain::Av(av) = &bundle.domain else {
-        unreachable!()
-    };
+    let av: &AvPassing = bundle.domain_as().unwrap();
     let dm = av.domain_model().clone();
     let s = dm.initial_state();
     let screen = Screen {
@@ -125,7 +120,7 @@ fn the_av_pane_is_the_road_scene() {
         ..Screen::default()
     };
     let scene = Scene {
-        domain: &bundle.domain,
+        domain: bundle.domain.as_ref(),
         dm: &dm,
         levels: bundle.levels(),
     };

@@ -9,9 +9,9 @@
 //! - records: `manifest` (`manifest.json`, with the typed [`RunStatus`]; each trial's
 //!   `done.json`);
 //! - judge: `judge` (level-optimality over the six subsets, and χ's caches);
-//! - rows: `task` (an episode's task and its model), `rows` (an episode's log as the report's
-//!   rows, and where they go: [`TrialSink`]);
-//! - trial: `trial` (the trial loop, pure of the file system);
+//! - rows: `rows` (an episode's log as the report's rows, and where they go: [`TrialSink`]);
+//! - trial: `trial` (the trial loop, pure of the file system; tasks and their models come from
+//!   the domain's [`crate::TaskDomain`]);
 //! - prepare: `prepare` (the run directory made ready for the mode);
 //! - this module: orchestration (the trials in the caller's rayon pool, each into its own
 //!   directory, then the manifest and the report).
@@ -22,7 +22,6 @@ mod options;
 mod prepare;
 mod rows;
 mod seeds;
-mod task;
 mod timings;
 mod trial;
 

@@ -9,8 +9,8 @@ use cas_report::{
     TrialWriter,
 };
 
-use super::task::Task;
 use crate::bundle::DomainBundle;
+use crate::domain::Task;
 
 /// Where the trial loop puts its rows, in each file's order: a [`TrialWriter`] (the trial's
 /// CSV files) or [`TrialRows`] (memory).

@@ -15,7 +15,6 @@ use super::judge::{AgentCompetence, CompetenceCache, Judge};
 use super::options::RunError;
 use super::rows::{TrialSink, episode_rows, policy_rows};
 use super::seeds::TrialSeeds;
-use super::task::{draw_task, task_model};
 use crate::bundle::DomainBundle;
 use crate::progress::Progress;
 use crate::spec::{CompetenceSpec, ExperimentSpec};
@@ -137,9 +136,15 @@ pub(super) fn run_trial(
     let mut episode_seconds = 0.0;
     let mut own_chi = AgentCompetence::default();
     for episode in 0..spec.episodes {
-        let task = draw_task(bundle, &spec.task, &mut task_rng);
+        let task = bundle
+            .domain
+            .draw_task(&spec.task, &mut task_rng)
+            .map_err(|m| task_err(episode, m))?;
         if model.as_ref().is_none_or(|(k, _)| *k != task.key) {
-            let dm = task_model(bundle, &task).map_err(|m| task_err(episode, m))?;
+            let dm = bundle
+                .domain
+                .task_model(&task)
+                .map_err(|m| task_err(episode, m))?;
             model = Some((task.key, dm));
         }
         let dm = &model.as_ref().expect("set above").1;

@@ -4,8 +4,9 @@
 use std::fs;
 use std::path::Path;
 
+use cas_experiment::DomainBundle;
 use cas_experiment::bundle::DOMAIN_FILES;
-use cas_experiment::{Domain, DomainBundle};
+use cas_experiment::domain::{AvPassing, Campus};
 use cas_feedback::HumanTransition;
 
 use crate::root;
@@ -29,14 +30,16 @@ fn load_err(dir: &Path) -> String {
 #[test]
 fn both_bundled_domains_load_from_disk_and_from_the_binary() {
     let campus = DomainBundle::load_dir(root().join("domains/campus")).unwrap();
-    assert!(matches!(campus.domain, Domain::Campus(_)));
+    assert_eq!(campus.domain.kind(), "campus");
+    assert!(campus.domain_as::<Campus>().is_some());
     assert_eq!(campus.base_model().n_states(), 875);
     assert_eq!(
         campus.feedback.human_transition,
         HumanTransition::MostLikely
     );
     let av = DomainBundle::load_dir(root().join("domains/av-passing")).unwrap();
-    assert!(matches!(av.domain, Domain::Av(_)));
+    assert_eq!(av.domain.kind(), "av-passing");
+    assert!(av.domain_as::<AvPassing>().is_some() && av.domain_as::<Campus>().is_none());
     assert_eq!(av.base_model().n_states(), 136);
     assert_eq!(campus.sources.len(), 6);
     for (from_disk, bundled) in [
@@ -51,9 +54,7 @@ fn both_bundled_domains_load_from_disk_and_from_the_binary() {
 #[test]
 fn the_av_takeover_is_the_domains_configured_takeover() {
     let bundle = DomainBundle::bundled_av().unwrap();
-    let Domain::Av(av) = &bundle.domain else {
-        panic!("the AV domain")
-    };
+    let av: &AvPassing = bundle.domain_as().expect("the AV domain");
     assert!(
         bundle.sources["feedback.ron"].contains("human_transition: DomainTakeover"),
         "feedback.ron chooses the domain's takeover"
@@ -231,8 +232,9 @@ fn a_domain_file_of_neither_kind_is_refused() {
     let e = load_err(tmp.path());
     assert!(
         e.ends_with(
-            "domain.ron:1:1: cannot tell which domain this is: a campus file has a `map` field, \
-             an AV file a `locations` field; this one has neither"
+            "domain.ron:1:1: cannot tell which domain this is: say `kind: \"campus\"` or \
+             `kind: \"av-passing\"` (a file without `kind` is a campus file if it has a `map` \
+             field, an AV file if it has `locations`; this one has neither)"
         ),
         "{e}"
     );
@@ -277,4 +279,79 @@ fn a_misspelt_bundled_domain_gets_a_suggestion() {
         .unwrap_err()
         .to_string();
     assert!(e.ends_with("(bundled: campus, av-passing)"), "{e}");
+}
+
+#[test]
+fn domain_ron_names_its_kind_and_older_files_without_it_still_load() {
+    for (name, kind) in [("campus", "campus"), ("av-passing", "av-passing")] {
+        let bundled = DomainBundle::bundled(name, "kappa.ron").unwrap();
+        assert!(
+            bundled.sources["domain.ron"].contains(&format!("kind: \"{kind}\"")),
+            "the bundled {name} says its kind"
+        );
+        let older = copy_domain(name, |f, t| {
+            Some(if f == "domain.ron" {
+                t.lines()
+                    .filter(|l| !l.trim_start().starts_with("kind:"))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            } else {
+                t
+            })
+        });
+        let loaded = DomainBundle::load_dir(older.path()).unwrap();
+        assert_eq!(loaded.domain.kind(), kind);
+        assert_eq!(loaded.base_model(), bundled.base_model());
+    }
+}
+
+#[test]
+fn an_unknown_kind_is_refused_at_its_line_with_the_known_ones() {
+    let tmp = copy_domain("campus", |f, t| {
+        Some(if f == "domain.ron" {
+            t.replacen("kind: \"campus\"", "kind: \"campsu\"", 1)
+        } else {
+            t
+        })
+    });
+    let e = load_err(tmp.path());
+    let line = fs::read_to_string(tmp.path().join("domain.ron"))
+        .unwrap()
+        .lines()
+        .position(|l| l.contains("kind:"))
+        .unwrap()
+        + 1;
+    assert!(
+        e.contains(&format!("domain.ron:{line}:")),
+        "located at the kind: {e}"
+    );
+    assert!(
+        e.contains("unknown domain kind `campsu` (known: campus, av-passing)"),
+        "{e}"
+    );
+    assert!(e.contains("campus"), "did you mean: {e}");
+}
+
+#[test]
+fn a_kind_that_is_not_the_files_is_the_loaders_located_error() {
+    // The bundle reads an AV file with the campus loader when it says so: its fields are the
+    // campus schema's unknown fields.
+    let tmp = copy_domain("av-passing", |f, t| {
+        Some(if f == "domain.ron" {
+            t.replacen("kind: \"av-passing\"", "kind: \"campus\"", 1)
+        } else {
+            t
+        })
+    });
+    let e = load_err(tmp.path());
+    assert!(e.contains("domain.ron:"), "{e}");
+    // Each loader refuses another kind's name itself.
+    let text = fs::read_to_string(root().join("domains/av-passing/domain.ron"))
+        .unwrap()
+        .replacen("kind: \"av-passing\"", "kind: \"campus\"", 1);
+    let e = AvPassing::from_ron(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("kind `campus`: this file is read as an AV domain"),
+        "{e}"
+    );
 }
