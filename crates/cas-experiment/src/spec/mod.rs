@@ -5,38 +5,47 @@
 //! budget and the paper reference to compare with. Parsing goes through
 //! [`cas_domain::SourceFile`] with `deny_unknown_fields`, so errors read `file:line:col`.
 //! The three bundled specs are compiled into the crate ([`builtin`]).
-
-use std::path::{Path, PathBuf};
+//!
+//! `settings` holds the spec's parts (exploration, solver, budget, paper, sweep settings),
+//! `load` a spec with its origin and text ([`LoadedSpec`]) and its domain; this module the spec
+//! itself and its validation.
 
 use cas_domain::{FileError, SourceFile};
-use cas_report::PaperReference;
-use cas_solver::{Method, SolverConfig};
 use serde::{Deserialize, Serialize};
 
-use crate::bundle::{BundleError, DomainBundle};
+use crate::bundle::DomainBundle;
 pub use crate::domain::TaskSpec;
+
+mod load;
+mod settings;
+
+pub use self::load::{LoadedSpec, SpecError, SpecOrigin};
+pub use self::settings::{
+    CompetenceSpec, ExplorationSpec, GatedScopeSpec, MethodSpec, PaperSpec, QuickSpec, Setting,
+    SolverSpec, SweepVariant,
+};
 
 /// The bundled specs: (name, text), in documentation order.
 pub const BUILTIN: [(&str, &str); 5] = [
     (
         "campus-single",
-        include_str!("../../../domains/experiments/campus-single.ron"),
+        include_str!("../../../../domains/experiments/campus-single.ron"),
     ),
     (
         "campus-random",
-        include_str!("../../../domains/experiments/campus-random.ron"),
+        include_str!("../../../../domains/experiments/campus-random.ron"),
     ),
     (
         "av-passing",
-        include_str!("../../../domains/experiments/av-passing.ron"),
+        include_str!("../../../../domains/experiments/av-passing.ron"),
     ),
     (
         "campus-sweep",
-        include_str!("../../../domains/experiments/campus-sweep.ron"),
+        include_str!("../../../../domains/experiments/campus-sweep.ron"),
     ),
     (
         "av-sweep",
-        include_str!("../../../domains/experiments/av-sweep.ron"),
+        include_str!("../../../../domains/experiments/av-sweep.ron"),
     ),
 ];
 
@@ -119,412 +128,6 @@ pub struct ExperimentSpec {
 
 fn default_kappa() -> String {
     "kappa.ron".to_string()
-}
-
-/// One run of a parameter sweep: a name and the settings it changes in the base spec.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepVariant {
-    /// The variant's name: its run directory, and the suffix of its experiment name.
-    pub name: String,
-    /// The changes, applied in order to the base spec (an empty list runs the base spec).
-    pub set: Vec<Setting>,
-}
-
-/// One change a sweep variant makes to the base spec.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Setting {
-    /// Another κ₀ rules file of the domain directory (`kappa`).
-    Kappa(String),
-    /// The simulated human's ε (`human_epsilon`), in [0, 1].
-    HumanEpsilon(f64),
-    /// Whether the simulated human withdraws levels outside κᴴ (`human_withdraws`).
-    HumanWithdraws(bool),
-    /// Another exploration rule (`exploration`).
-    Exploration(ExplorationSpec),
-    /// The Boltzmann temperature of a `Gated` exploration, > 0.
-    Temperature(f64),
-    /// The persistence of an `Authors` exploration, in [0, 1].
-    Persistence(f64),
-    /// The base seed (`seed`).
-    Seed(u64),
-    /// Which κ the competence χ follows (`competence`).
-    Competence(CompetenceSpec),
-}
-
-impl Setting {
-    fn name(&self) -> &'static str {
-        match self {
-            Setting::Kappa(_) => "Kappa",
-            Setting::HumanEpsilon(_) => "HumanEpsilon",
-            Setting::HumanWithdraws(_) => "HumanWithdraws",
-            Setting::Exploration(_) => "Exploration",
-            Setting::Temperature(_) => "Temperature",
-            Setting::Persistence(_) => "Persistence",
-            Setting::Seed(_) => "Seed",
-            Setting::Competence(_) => "Competence",
-        }
-    }
-}
-
-/// The exploration rule (mirrors `cas_agent::Exploration`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum ExplorationSpec {
-    /// The paper's gated exploration (Boltzmann over the adjacent levels' Q-values, then the
-    /// human's permission). Both fields are required: `Gated(temperature: 1.0, scope:
-    /// Stationary)`.
-    Gated {
-        /// The Boltzmann temperature, > 0 (1 is the paper's plain softmax of −q).
-        temperature: f64,
-        /// Which adjacent levels are candidates.
-        scope: GatedScopeSpec,
-    },
-    /// The authors' κ update (pycas-campus.md §6).
-    Authors {
-        /// The probability of keeping a pair's level set unchanged, in [0, 1].
-        persistence: f64,
-        /// λ̂(supervised) needed before asking for the top level, in [0, 1].
-        enter_top_threshold: f64,
-        /// λ̂(verified) below which the bottom level is asked for, in [0, 1].
-        enter_bottom_threshold: f64,
-        /// Whether the top and bottom levels, once entered, are never left.
-        absorbing_ends: bool,
-        /// Whether the descending potential accumulates over episodes.
-        accumulate_potential: bool,
-    },
-    /// κ never changes.
-    Off,
-}
-
-impl ExplorationSpec {
-    /// The agent's exploration rule this spec describes (the authors' update values a
-    /// disallowed level as if it were allowed, as the paper does).
-    pub fn exploration(&self) -> cas_agent::Exploration {
-        use cas_agent::{AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope};
-        match self {
-            ExplorationSpec::Gated { temperature, scope } => Exploration::Gated {
-                temperature: *temperature,
-                scope: match scope {
-                    GatedScopeSpec::Stationary => GatedScope::Stationary,
-                    GatedScopeSpec::NewLevels => GatedScope::NewLevels,
-                    GatedScopeSpec::AllAdjacent => GatedScope::AllAdjacent,
-                },
-            },
-            ExplorationSpec::Authors {
-                persistence,
-                enter_top_threshold,
-                enter_bottom_threshold,
-                absorbing_ends,
-                accumulate_potential,
-            } => Exploration::Authors(AuthorsKappaUpdate {
-                persistence: *persistence,
-                enter_top_threshold: *enter_top_threshold,
-                enter_bottom_threshold: *enter_bottom_threshold,
-                absorbing_ends: *absorbing_ends,
-                accumulate_potential: *accumulate_potential,
-                disallowed_q: DisallowedQ::AsIfAllowed,
-            }),
-            ExplorationSpec::Off => Exploration::Off,
-        }
-    }
-}
-
-/// `cas_agent::GatedScope`, as a RON enum.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum GatedScopeSpec {
-    /// The paper's rule: every adjacent level, allowed ones tried without asking while a
-    /// signal there could still change the best level (λ-stationarity, Definition 4.4),
-    /// disallowed ones through the human's gate until answered.
-    Stationary,
-    /// Only adjacent levels outside κ(s, a) that the human has not refused in the trial; the
-    /// planner chooses among allowed levels. Exploration stops once every adjacent level of
-    /// every planned (s, a) was granted or refused.
-    NewLevels,
-    /// Every adjacent level, allowed or not, at every step; refusals last one episode.
-    AllAdjacent,
-}
-
-/// `cas_agent::metrics::CompetenceBasis`, as a RON enum.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum CompetenceSpec {
-    /// The agent's κ at the episode start, with λ = λᴴ.
-    #[default]
-    AgentKappa,
-    /// κᴴ, with λ = λᴴ: the same χ for every trial and episode of a task.
-    HumanKappa,
-}
-
-/// The solver settings.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SolverSpec {
-    /// The method.
-    pub method: MethodSpec,
-    /// The requested precision, > 0.
-    pub precision: f64,
-}
-
-/// `cas_solver::Method`, as a RON enum.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[allow(missing_docs)]
-pub enum MethodSpec {
-    IntervalIteration,
-    ValueIteration,
-    GaussSeidel,
-    PolicyIteration,
-}
-
-impl MethodSpec {
-    /// The solver's method.
-    pub fn method(self) -> Method {
-        match self {
-            MethodSpec::IntervalIteration => Method::IntervalIteration,
-            MethodSpec::ValueIteration => Method::ValueIteration,
-            MethodSpec::GaussSeidel => Method::GaussSeidel,
-            MethodSpec::PolicyIteration => Method::PolicyIteration,
-        }
-    }
-}
-
-impl SolverSpec {
-    /// The solver configuration (defaults for everything the spec does not set).
-    pub fn config(&self) -> SolverConfig {
-        SolverConfig::new(self.method.method(), self.precision)
-    }
-}
-
-/// The `--quick` budget.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct QuickSpec {
-    /// Trials.
-    pub trials: u32,
-    /// Episodes per trial.
-    pub episodes: u32,
-}
-
-/// The paper reference `summary.md` compares with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum PaperSpec {
-    /// Figure 2a, Figure 3, Table 1.
-    CampusSingle,
-    /// Figure 2b.
-    CampusRandom,
-    /// Figure 2c, Figure 4.
-    AvPassing,
-    /// No published numbers.
-    None,
-}
-
-impl PaperSpec {
-    /// The reference values, titled with `experiment`.
-    pub fn reference(self, experiment: &str) -> PaperReference {
-        let mut r = match self {
-            PaperSpec::CampusSingle => PaperReference::campus_single(),
-            PaperSpec::CampusRandom => PaperReference::campus_random(),
-            PaperSpec::AvPassing => PaperReference::av_passing(),
-            PaperSpec::None => PaperReference::none(experiment),
-        };
-        r.experiment = experiment.to_string();
-        r
-    }
-}
-
-/// Where a spec came from.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum SpecOrigin {
-    /// A bundled spec; its domain is the bundled domain of the same directory name.
-    Builtin(String),
-    /// A file on disk; its domain directory is resolved relative to the file.
-    File(PathBuf),
-}
-
-/// A spec with its origin and verbatim text.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LoadedSpec {
-    /// The parsed and validated spec.
-    pub spec: ExperimentSpec,
-    /// Where it came from.
-    pub origin: SpecOrigin,
-    /// The verbatim text (copied to `inputs/`).
-    pub text: String,
-}
-
-/// Why a spec could not be loaded or used.
-#[derive(Debug, thiserror::Error)]
-pub enum SpecError {
-    /// Not a bundled name and not a readable file: the name, the read error, and the bundled
-    /// name or sibling file it is probably a misspelling of.
-    #[error(
-        "`{0}` is neither a bundled experiment ({known}) nor a readable spec file: {1}{mean}",
-        known = builtin_names(),
-        mean = crate::suggest::did_you_mean(.2.as_deref())
-    )]
-    Unknown(String, String, Option<String>),
-    /// Syntax, schema or semantic problems in the spec, each located.
-    #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
-    Invalid(Vec<FileError>),
-    /// The domain directory could not be loaded.
-    #[error(transparent)]
-    Domain(#[from] BundleError),
-    /// A sweep variant that the spec does not have (the message lists those it has).
-    #[error("{0}")]
-    NoVariant(String),
-    /// The domain directory the spec names is not bundled (for a bundled spec).
-    #[error("bundled spec `{spec}` names domain `{domain}`, which is not bundled")]
-    NotBundled {
-        /// The spec's name.
-        spec: String,
-        /// Its `domain`.
-        domain: String,
-    },
-}
-
-impl LoadedSpec {
-    /// A bundled spec by name, or a spec file by path (a name that is also an existing path is
-    /// taken as the bundled spec only if it contains no `/` and no `.ron`).
-    ///
-    /// # Errors
-    /// [`SpecError::Unknown`] for neither; [`SpecError::Invalid`] for a malformed spec.
-    pub fn resolve(name_or_path: &str) -> Result<LoadedSpec, SpecError> {
-        let looks_like_path = name_or_path.contains('/') || name_or_path.ends_with(".ron");
-        if !looks_like_path && let Some(text) = builtin(name_or_path) {
-            let src = SourceFile::new(
-                format!("domains/experiments/{name_or_path}.ron (bundled)"),
-                text,
-            );
-            return LoadedSpec::parse(&src, SpecOrigin::Builtin(name_or_path.to_string()));
-        }
-        let path = Path::new(name_or_path);
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            let bundled = |name: &str| match builtin(name) {
-                Some(_) => Some(name.to_string()),
-                None => crate::suggest::closest(name, BUILTIN.map(|b| b.0)).map(str::to_string),
-            };
-            // A path: a sibling file, else the bundled spec its stem names (`campus-single.ron`
-            // in a directory without it); a name: a bundled one.
-            let suggestion = if looks_like_path {
-                crate::suggest::closest_sibling(path, |p| p.is_file() || p.is_dir())
-                    .map(|p| p.display().to_string())
-                    .or_else(|| bundled(path.file_stem()?.to_str()?))
-            } else {
-                bundled(name_or_path)
-            };
-            SpecError::Unknown(name_or_path.to_string(), e.to_string(), suggestion)
-        })?;
-        let src = SourceFile::new(path.display().to_string(), text);
-        LoadedSpec::parse(&src, SpecOrigin::File(path.to_path_buf()))
-    }
-
-    /// Parses and validates `src`.
-    ///
-    /// # Errors
-    /// [`SpecError::Invalid`], every problem located.
-    pub fn parse(src: &SourceFile, origin: SpecOrigin) -> Result<LoadedSpec, SpecError> {
-        let spec: ExperimentSpec = src.parse_all().map_err(SpecError::Invalid)?;
-        let problems = spec.problems(src);
-        if !problems.is_empty() {
-            return Err(SpecError::Invalid(problems));
-        }
-        Ok(LoadedSpec {
-            spec,
-            origin,
-            text: src.text().to_string(),
-        })
-    }
-
-    /// The domain directory on disk (`None` for a bundled spec).
-    pub fn domain_dir(&self) -> Option<PathBuf> {
-        match &self.origin {
-            SpecOrigin::Builtin(_) => None,
-            SpecOrigin::File(path) => {
-                let base = path.parent().unwrap_or(Path::new("."));
-                Some(base.join(&self.spec.domain))
-            }
-        }
-    }
-
-    /// Loads the spec's domain: the bundled files for a bundled spec, the directory for a file.
-    ///
-    /// # Errors
-    /// [`SpecError::Domain`] with every problem of the directory, or a task that does not fit
-    /// the domain ([`SpecError::Invalid`]).
-    pub fn load_domain(&self) -> Result<DomainBundle, SpecError> {
-        self.load_domain_for(&self.spec)
-    }
-
-    /// Loads the domain as `spec` (this spec resolved: a sweep variant, command-line
-    /// overrides) says: its κ₀ file, its human ε, its task checked against the domain.
-    ///
-    /// # Errors
-    /// As [`LoadedSpec::load_domain`].
-    pub fn load_domain_for(&self, spec: &ExperimentSpec) -> Result<DomainBundle, SpecError> {
-        let mut bundle = match self.domain_dir() {
-            Some(dir) => DomainBundle::load_dir_with(dir, &spec.kappa)?,
-            None => {
-                let last = Path::new(&spec.domain)
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_default();
-                match last.as_str() {
-                    name if crate::bundle::BUNDLED_DOMAINS.contains(&name) => {
-                        DomainBundle::bundled(name, &spec.kappa)?
-                    }
-                    _ => {
-                        return Err(SpecError::NotBundled {
-                            spec: spec.name.clone(),
-                            domain: spec.domain.clone(),
-                        });
-                    }
-                }
-            }
-        };
-        let src = SourceFile::new(self.source_name(), self.text.clone());
-        if let Some(eps) = spec.human_epsilon {
-            bundle.truth = bundle.truth.with_epsilon(eps).map_err(|e| {
-                SpecError::Invalid(vec![src.error_at("human_epsilon", 0, e.to_string())])
-            })?;
-        }
-        if let Some(withdraws) = spec.human_withdraws {
-            bundle.truth = bundle.truth.with_withdrawals(withdraws);
-        }
-        spec.check_task(&bundle, &src)
-            .map_err(|e| SpecError::Invalid(vec![e]))?;
-        Ok(bundle)
-    }
-
-    /// The loaded spec of sweep variant `name` (same origin and text, the variant's spec).
-    ///
-    /// # Errors
-    /// [`SpecError::NoVariant`] for a variant the spec does not have.
-    pub fn variant(&self, name: &str) -> Result<LoadedSpec, SpecError> {
-        let spec = self.spec.variant(name).map_err(SpecError::NoVariant)?;
-        Ok(LoadedSpec {
-            spec,
-            origin: self.origin.clone(),
-            text: self.text.clone(),
-        })
-    }
-
-    /// Where `spec`'s `feedback_log` is on disk: relative to the spec file, or to the working
-    /// directory for a bundled spec; `None` without a log.
-    pub fn feedback_log_path(&self, spec: &ExperimentSpec) -> Option<PathBuf> {
-        let log = Path::new(spec.feedback_log.as_deref()?);
-        Some(match &self.origin {
-            SpecOrigin::File(path) if log.is_relative() => {
-                path.parent().unwrap_or(Path::new(".")).join(log)
-            }
-            _ => log.to_path_buf(),
-        })
-    }
-
-    /// The name errors about the spec are reported under.
-    pub fn source_name(&self) -> String {
-        match &self.origin {
-            SpecOrigin::Builtin(n) => format!("domains/experiments/{n}.ron (bundled)"),
-            SpecOrigin::File(p) => p.display().to_string(),
-        }
-    }
 }
 
 impl ExperimentSpec {
