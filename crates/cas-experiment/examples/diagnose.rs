@@ -1,10 +1,14 @@
-//! Where a learner is not level-optimal: runs one learner of an experiment spec on the domain's
-//! default task and lists, after the last episode, every CAS state reachable under its plan
-//! whose level is not the competence χ, with κ, χ and the Q-values under λ̂ and λᴴ.
+//! Where a learner is not level-optimal: runs one learner of an experiment spec (its tasks
+//! drawn as the runner draws them) and lists, after the last episode, every CAS state reachable
+//! under its plan whose level is not the competence χ, with κ, κᴴ, χ, λ̂, its evidence, λᴴ and
+//! the Q-values under λ̂ and λᴴ; then how many of the states where χ holds the top level the
+//! plan acts at it in.
 //!
 //! `cargo run --release -p cas-experiment --example diagnose -- SPEC [EPISODES] [SEED] [trial=K] [all]`
-//! (SPEC: a bundled name or a spec file). A diagnosis tool, not a test: the human answers from
-//! its own stream seeded with SEED, so the learner is one like those of a run, not trial 0.
+//! (SPEC: a bundled name or a spec file). With `trial=K` the learner, the simulated human and
+//! the task draws use trial K's streams of a run with base seed SEED, so the listing is that
+//! trial's (the runner's `TrialSeeds`); without it, streams of their own. `all`: every CAS
+//! state with a plan action, not only the reachable ones.
 
 use cas_agent::metrics::{Competence, reachable_under};
 use cas_agent::{Agent, AgentConfig, World};
@@ -108,31 +112,23 @@ fn main() -> anyhow::Result<()> {
             ChaCha8Rng::seed_from_u64(seed),
         ),
     };
-    // An AV spec with `RandomLocation` draws the location of every episode as the runner does
-    // (same stream); every other spec runs the domain's default task.
     let mut task_rng = stream(trial.map_or(u64::MAX, |k| {
         cas_experiment::TrialSeeds::of(seed, k).task_stream
     }));
-    use cas_experiment::{Domain, spec::TaskSpec};
     let mut log = None;
     let mut task_model = None;
     for _ in 0..episodes {
-        match (&bundle.domain, &loaded.spec.task) {
-            (Domain::Av(av), TaskSpec::RandomLocation) => {
-                let k = task_rng.random_range(0..av.locations().len());
-                task_model = Some(av.model_for(av.locations()[k].name())?);
-            }
-            (Domain::Campus(c), TaskSpec::RandomRooms) => {
-                let n = c.rooms().len();
-                let s = task_rng.random_range(0..n);
-                let mut g = task_rng.random_range(0..n - 1);
-                if g >= s {
-                    g += 1;
-                }
-                task_model = Some(c.domain_model(&c.rooms()[s].name, &c.rooms()[g].name)?);
-            }
-            _ => {}
-        }
+        // Every episode's task is drawn as the runner draws it (same stream).
+        let task = bundle
+            .domain
+            .draw_task(&loaded.spec.task, &mut task_rng)
+            .map_err(anyhow::Error::msg)?;
+        task_model = Some(
+            bundle
+                .domain
+                .task_model(&task)
+                .map_err(anyhow::Error::msg)?,
+        );
         let episode_world = World {
             domain: task_model.as_ref().unwrap_or(dm),
             ..world

@@ -337,11 +337,15 @@ proptest! {
         let model = RandomMdp::generate(n, a, b, seed);
         let start = StateId::new(s0.index(model.n_states()));
         let m = SparseSsp::compile(&StartAt { model, initial: start }).unwrap();
-        let (lao, full) = check_against_full(&m, 1e-10);
+        // Values reach ~1000 here; an absolute precision of 1e-7 is 1e-10 relative, well above
+        // what the bounds' f64 rounding allows (1e-9 and tighter failed to certify on some
+        // instances: see `tight_random_instances_that_once_failed`).
+        let (lao, full) = check_against_full(&m, 1e-7);
         let x = lao.values[start.index()];
         let y = full.values[start.index()];
         prop_assert!((x - y).abs() <= 1e-8 * y.max(1.0), "{} vs {}", x, y);
-        // Every method drives the envelope solves to the same answer.
+        // Every method drives the envelope solves to the same answer (value iteration's
+        // stopping rule certifies nothing, so the others keep the tight precision).
         let c = SolverConfig { method: Method::ALL[method], ..cfg(Envelope::Greedy, 1e-10) };
         let other = crate::solve(&m, &c).unwrap();
         prop_assert!((other.values[start.index()] - y).abs() <= 1e-8 * y.max(1.0));
@@ -369,7 +373,7 @@ proptest! {
         let m = SparseSsp::compile(&StartAt { model, initial: start }).unwrap();
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        let c = cfg(Envelope::Greedy, 1e-9);
+        let c = cfg(Envelope::Greedy, 1e-7);
         let x = one.install(|| crate::solve(&m, &c)).unwrap();
         let y = two.install(|| crate::solve(&m, &c)).unwrap();
         same_bits(&x, &y);
@@ -400,4 +404,40 @@ fn a_larger_grid_is_bit_identical_for_one_and_two_threads() {
     let x = one.install(|| crate::solve(&m, &c)).unwrap();
     let y = two.install(|| crate::solve(&m, &c)).unwrap();
     same_bits(&x, &y);
+}
+
+/// Two generated instances on which the property tests above once failed at absolute
+/// precisions of 1e-9 and 1e-10 (values near 1000, so 1e-12 relative and tighter): at the
+/// precision those tests now use, the envelope solve agrees with the full solve and is
+/// bit-identical across thread counts.
+#[test]
+fn tight_random_instances_that_once_failed() {
+    for (n, a, b, seed, s0) in [
+        (90, 1, 3, 11490507579926734526u64, 1236048594692usize),
+        (41, 1, 4, 14199488546929767885, 1784223130810),
+    ] {
+        let model = RandomMdp::generate(n, a, b, seed);
+        let start = StateId::new(s0 % model.n_states());
+        let m = SparseSsp::compile(&StartAt {
+            model,
+            initial: start,
+        })
+        .unwrap();
+        let (lao, full) = check_against_full(&m, 1e-7);
+        let (x, y) = (lao.values[start.index()], full.values[start.index()]);
+        assert!((x - y).abs() <= 1e-8 * y.max(1.0), "{x} vs {y}");
+        let c = cfg(Envelope::Greedy, 1e-7);
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        same_bits(
+            &one.install(|| crate::solve(&m, &c)).unwrap(),
+            &two.install(|| crate::solve(&m, &c)).unwrap(),
+        );
+    }
 }
