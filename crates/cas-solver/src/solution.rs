@@ -53,7 +53,7 @@ pub struct Solution {
     pub policy: Vec<Option<ActionId>>,
     /// Main-loop sweeps (value/interval iteration) or improvement steps (policy iteration).
     pub iterations: u64,
-    /// A proven bound on max_s |values[s] − V*(s)| over the finite solved states, V* the exact
+    /// A proven bound on `max_s |values[s] − V*(s)|` over the finite solved states, `V*` the exact
     /// value of the stored numbers, allowing for floating-point rounding: for interval
     /// iteration half the final gap plus a rounding allowance of all its sweeps (about
     /// 2γ·V_max²/C_min, γ ≈ (row length + 2)·2⁻⁵³; 6e-9 on a 3000-step chain), for the other
