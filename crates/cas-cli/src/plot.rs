@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use cas_report::{AggregateOptions, PaperReference};
+use cas_report::{AggregateOptions, PaperReference, RunSettings};
 
 use crate::aggregate::expected_trials;
 
@@ -13,13 +13,22 @@ pub struct Args {
     pub dir: PathBuf,
 }
 
-/// The paper reference of the run's experiment: its `config.ron` names it.
-fn paper(dir: &std::path::Path) -> PaperReference {
-    let spec = std::fs::read_to_string(dir.join("config.ron"))
-        .ok()
-        .and_then(|text| ron::from_str::<cas_experiment::ExperimentSpec>(&text).ok());
-    match spec {
-        Some(s) => s.paper.reference(&s.name),
+/// The paper reference and the settings of the run: its `config.ron` names the experiment, and
+/// its `inputs/domain/` holds the domain files τ and the human's ε come from.
+fn paper_and_settings(dir: &std::path::Path) -> (PaperReference, RunSettings) {
+    let config = dir.join("config.ron");
+    let loaded = config
+        .to_str()
+        .and_then(|path| cas_experiment::LoadedSpec::resolve(path).ok());
+    match loaded {
+        Some(loaded) => {
+            let bundle = loaded.load_domain().ok();
+            let spec = &loaded.spec;
+            (
+                spec.paper.reference(&spec.name),
+                cas_experiment::run_settings(spec, bundle.as_ref(), dir),
+            )
+        }
         None => {
             let name = dir
                 .parent()
@@ -27,7 +36,10 @@ fn paper(dir: &std::path::Path) -> PaperReference {
                 .map_or("experiment".to_string(), |n| {
                     n.to_string_lossy().into_owned()
                 });
-            PaperReference::for_experiment(&name)
+            (
+                PaperReference::for_experiment(&name),
+                RunSettings::named(name),
+            )
         }
     }
 }
@@ -65,7 +77,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = AggregateOptions {
         expected_trials: expected_trials(&args.dir),
     };
-    let report = cas_report::rebuild(&args.dir, &paper(&args.dir), &options)?;
+    let (paper, settings) = paper_and_settings(&args.dir);
+    let report = cas_report::rebuild(&args.dir, &paper, &settings, &options)?;
     for t in &report.aggregate.missing {
         println!("missing trial {}: {}", t.index, t.reason);
     }

@@ -21,6 +21,7 @@ pub mod limits;
 mod progress;
 pub mod run;
 pub mod rundir;
+pub mod settings;
 pub mod spec;
 pub mod suggest;
 pub mod sweep;
@@ -33,6 +34,7 @@ pub use run::{
     plan, run,
 };
 pub use rundir::{GitInfo, Provenance};
+pub use settings::run_settings;
 pub use spec::{
     CompetenceSpec, ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant,
 };

@@ -1351,6 +1351,7 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
         let report = cas_report::rebuild(
             run_dir,
             &paper,
+            &crate::settings::run_settings(spec, Some(bundle), run_dir),
             &AggregateOptions {
                 expected_trials: Some(spec.trials),
             },

@@ -5,7 +5,8 @@
 //! - [`aggregate`] reads every completed trial under `trials/` strictly and writes `metrics/`.
 //! - [`plot`] reads `metrics/` (and the first completed trial's `policy.csv`) and writes
 //!   `plots/` (SVG and PNG, text drawn with an embedded DejaVu Sans, no system fonts).
-//! - [`summarize`] writes `summary.md`, comparing the run with a [`PaperReference`].
+//! - [`summarize`] writes `summary.md`, comparing the run with a [`PaperReference`] and listing
+//!   the [`RunSettings`] the runner passes in (cas-report reads no spec or domain file).
 //! - [`rebuild`] does all three.
 //!
 //! The runner writes trials with [`TrialWriter`] and the row types of [`rows`]. Every file and
@@ -32,7 +33,9 @@ pub use fsio::{write_atomic, write_atomic_with};
 pub use metrics::{
     EpisodeStat, LevelStat, METRICS_DIR, METRICS_FILES, Metrics, SignalStat, SubsetStat,
 };
-pub use plot::{MAX_MAP_CELLS, MAX_MAP_SIDE, PLOTS_DIR, PlotOutput, cell_levels, plot};
+pub use plot::{
+    CellChoice, MAX_MAP_CELLS, MAX_MAP_SIDE, PLOTS_DIR, PlotOutput, cell_choices, plot,
+};
 pub use read::{MAX_MISSING_LISTED, MissingReason, MissingTrial};
 pub use rows::{
     ActionsPerLevelRow, DONE_FILE, EpisodeRow, FeedbackRow, LevelOptimalityRow, PolicyRow,
@@ -40,8 +43,8 @@ pub use rows::{
 };
 pub use stats::mean_stderr;
 pub use summary::{
-    Claim, PaperLevelOptimality, PaperLevelRow, PaperReference, Relation, SUMMARY_FILE,
-    render_summary, summarize,
+    Claim, DIFFERENCES_ANCHOR, PaperCurve, PaperLevelOptimality, PaperLevelRow, PaperNotes,
+    PaperReference, Relation, RunSettings, SUMMARY_FILE, render_summary, summarize,
 };
 pub use writer::{TrialWriter, write_rows};
 
@@ -85,6 +88,19 @@ impl TrialActions {
     }
 }
 
+/// One trial's costs per episode (`episodes.csv`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialCosts {
+    /// The trial index.
+    pub trial: u32,
+    /// The expected cost V(s̄₀) of each episode's plan, in episode order.
+    pub expected: Vec<f64>,
+    /// The realised cost of each episode, in episode order.
+    pub realised: Vec<f64>,
+    /// Each episode's start (a room, or the AV's location), in episode order.
+    pub start: Vec<String>,
+}
+
 /// What the first completed trial's `policy.csv` holds.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PolicyInfo {
@@ -118,6 +134,8 @@ pub struct Aggregate {
     pub metrics: Metrics,
     /// Each completed trial's action counts (for per-trial tables).
     pub trial_actions: Vec<TrialActions>,
+    /// Each completed trial's costs per episode (for means over episode windows).
+    pub trial_costs: Vec<TrialCosts>,
     /// The first completed trial's policy snapshots.
     pub policy: PolicyInfo,
 }
@@ -172,6 +190,15 @@ impl Aggregate {
                     counts: t.actions.clone(),
                 })
                 .collect(),
+            trial_costs: trials
+                .iter()
+                .map(|t| TrialCosts {
+                    trial: t.index,
+                    expected: t.episodes.iter().map(|e| e.expected_cost).collect(),
+                    realised: t.episodes.iter().map(|e| e.realised_cost).collect(),
+                    start: t.episodes.iter().map(|e| e.start.clone()).collect(),
+                })
+                .collect(),
             levels,
             metrics,
             policy,
@@ -217,15 +244,17 @@ pub struct Report {
     pub summary: PathBuf,
 }
 
-/// Rebuilds every derived file of `run_dir`: `metrics/`, `plots/` and `summary.md`.
+/// Rebuilds every derived file of `run_dir`: `metrics/`, `plots/` and `summary.md` (beside
+/// `paper`, listing `settings`).
 pub fn rebuild(
     run_dir: &Path,
     paper: &PaperReference,
+    settings: &RunSettings,
     options: &AggregateOptions,
 ) -> Result<Report, ReportError> {
     let aggregate = aggregate_with(run_dir, options)?;
-    let plots = plot(run_dir)?;
-    let text = render_summary(&aggregate, paper);
+    let plots = plot(run_dir, settings)?;
+    let text = render_summary(&aggregate, paper, settings);
     let summary = run_dir.join(SUMMARY_FILE);
     fsio::write_file(&summary, text.as_bytes())?;
     Ok(Report {

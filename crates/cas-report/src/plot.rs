@@ -17,7 +17,9 @@ use crate::ReportError;
 use crate::fsio;
 use crate::metrics::{EpisodeStat, METRICS_DIR, Metrics};
 use crate::read;
-use crate::rows::{PolicyRow, Subset};
+use crate::rows::{EpisodeRow, PolicyRow, Subset};
+use crate::stats::mean_stderr;
+use crate::summary::RunSettings;
 
 /// The plots directory inside a run directory.
 pub const PLOTS_DIR: &str = "plots";
@@ -109,6 +111,10 @@ fn level_colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
+fn trials_text_of(n: usize) -> String {
+    trials_text((n as u64, n as u64))
+}
+
 fn trials_text(range: (u64, u64)) -> String {
     match range {
         (a, b) if a == b => format!("{b} trial{}", if b == 1 { "" } else { "s" }),
@@ -140,6 +146,48 @@ macro_rules! band_mark {
                 + PathElement::new(vec![(0, 0), (24, 0)], colour.stroke_width(3))
         }
     }};
+}
+
+/// The title and subtitle lines of a figure; `subtitle` names the run's key settings and the
+/// trials averaged.
+struct Header {
+    title: String,
+    subtitle: String,
+}
+
+impl Header {
+    fn new(settings: &RunSettings, what: &str, trials: &str) -> Header {
+        let title = if settings.experiment.is_empty() {
+            what.to_string()
+        } else {
+            format!("{}: {what}", settings.experiment)
+        };
+        let averaged = format!("mean ± standard error over {trials}");
+        let subtitle = if settings.brief.is_empty() {
+            averaged
+        } else {
+            format!("{} · {averaged}", settings.brief)
+        };
+        Header { title, subtitle }
+    }
+
+    /// Height of the header in pixels.
+    const HEIGHT: u32 = 64;
+
+    /// Draws the header at the top of `root` and returns the area below it.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<DrawingArea<DB, Shift>, String> {
+        let (head, body) = root.split_vertically(Self::HEIGHT);
+        let title = TextStyle::from((FONT, 24).into_font()).color(&BLACK);
+        let sub = TextStyle::from((FONT, 16).into_font()).color(&GREY);
+        head.draw(&Text::new(self.title.clone(), (20, 10), title))
+            .map_err(e2s)?;
+        head.draw(&Text::new(self.subtitle.clone(), (20, 40), sub))
+            .map_err(e2s)?;
+        Ok(body)
+    }
 }
 
 /// An x range that is never empty.
@@ -190,15 +238,17 @@ fn runs(points: &[(f64, Option<(f64, f64)>)]) -> Vec<Vec<(f64, f64, f64)>> {
 struct ExpectedCost<'a> {
     rows: &'a [EpisodeStat],
     trials: String,
+    header: Header,
 }
 
 impl Figure for ExpectedCost<'_> {
     fn size(&self) -> (u32, u32) {
-        (1000, 600)
+        (1000, 600 + Header::HEIGHT)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(e2s)?;
+        let root = &self.header.draw(root)?;
         let last = self.rows.last().map_or(0, |r| r.episode);
         let lo = self
             .rows
@@ -211,7 +261,6 @@ impl Figure for ExpectedCost<'_> {
             .map(|r| r.mean + r.stderr)
             .fold(f64::NEG_INFINITY, f64::max);
         let mut chart = ChartBuilder::on(root)
-            .caption("Expected cost per episode", (FONT, 26))
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(80)
@@ -269,42 +318,146 @@ impl Figure for ExpectedCost<'_> {
     }
 }
 
-struct LevelOptimality<'a> {
-    metrics: &'a Metrics,
-    trials: String,
+/// A point of a series with a band: (x, mean, stderr).
+type Band = (f64, f64, f64);
+
+/// The expected cost per start, by visit: for each start, the mean over trials of the expected
+/// cost of each trial's k-th episode from that start (the AV, whose location is redrawn every
+/// episode, so the per-episode mean mixes locations of different costs).
+struct CostByStart {
+    /// Per start: its name and (k, mean, stderr) for every k some trial reached.
+    series: Vec<(String, Vec<Band>)>,
+    header: Header,
 }
 
-impl Figure for LevelOptimality<'_> {
+impl CostByStart {
+    fn new(trials: &[(u32, Vec<EpisodeRow>)], header: Header) -> CostByStart {
+        let mut starts: Vec<&str> = trials
+            .iter()
+            .flat_map(|(_, eps)| eps.iter().map(|e| e.start.as_str()))
+            .collect();
+        starts.sort_unstable();
+        starts.dedup();
+        let series = starts
+            .into_iter()
+            .map(|start| {
+                // Per trial, the expected costs of its episodes from `start`, in order.
+                let visits: Vec<Vec<f64>> = trials
+                    .iter()
+                    .map(|(_, eps)| {
+                        eps.iter()
+                            .filter(|e| e.start == start)
+                            .map(|e| e.expected_cost)
+                            .collect()
+                    })
+                    .collect();
+                let longest = visits.iter().map(Vec::len).max().unwrap_or(0);
+                let points = (0..longest)
+                    .filter_map(|k| {
+                        let xs: Vec<f64> =
+                            visits.iter().filter_map(|v| v.get(k).copied()).collect();
+                        mean_stderr(&xs).map(|(m, se)| (k as f64, m, se))
+                    })
+                    .collect();
+                (start.to_string(), points)
+            })
+            .collect();
+        CostByStart { series, header }
+    }
+}
+
+impl Figure for CostByStart {
     fn size(&self) -> (u32, u32) {
-        (1000, 600)
+        (1000, 600 + Header::HEIGHT)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(e2s)?;
-        let m = self.metrics;
-        let last = m.cumulative_signals.last().map_or(0, |r| r.episode);
-        let signals_hi = m
-            .cumulative_signals
-            .iter()
-            .map(|r| r.mean + r.stderr)
-            .fold(0.0, f64::max)
-            .max(1.0)
-            * 1.05;
+        let root = &self.header.draw(root)?;
+        let points = || self.series.iter().flat_map(|(_, p)| p.iter());
+        let last = points().map(|p| p.0).fold(0.0, f64::max) as u32;
+        let lo = points().map(|p| p.1 - p.2).fold(f64::INFINITY, f64::min);
+        let hi = points()
+            .map(|p| p.1 + p.2)
+            .fold(f64::NEG_INFINITY, f64::max);
         let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!(
-                    "Level-optimality (mean ± standard error over {})",
-                    self.trials
-                ),
-                (FONT, 24),
-            )
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(80)
-            .right_y_label_area_size(80)
+            .build_cartesian_2d(x_range(last), padded(lo, hi))
+            .map_err(e2s)?;
+        chart
+            .configure_mesh()
+            .x_desc("episodes from this start so far (k-th episode there)")
+            .y_desc("expected cost")
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 18))
+            .x_labels(x_labels(last))
+            .x_label_formatter(&episode_label)
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(e2s)?;
+        const COLOURS: [RGBColor; 8] = [BLUE, ORANGE, GREEN, VERMILLION, SKY, PURPLE, YELLOW, GREY];
+        for (i, (start, pts)) in self.series.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    band(pts),
+                    colour.mix(0.2).filled(),
+                )))
+                .map_err(e2s)?;
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter().map(|&(x, m, _)| (x, m)),
+                    colour.stroke_width(2),
+                ))
+                .map_err(e2s)?
+                .label(start.clone())
+                .legend(band_mark!(colour));
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
+    }
+}
+
+struct LevelOptimality<'a> {
+    metrics: &'a Metrics,
+    header: Header,
+}
+
+/// The legend of a chart, in the lower right.
+fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(e2s)
+}
+
+impl Figure for LevelOptimality<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 560 + 340 + Header::HEIGHT)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(e2s)?;
+        let body = self.header.draw(root)?;
+        let (top, bottom) = body.split_vertically(560);
+        let m = self.metrics;
+        let last = m.cumulative_signals.last().map_or(0, |r| r.episode);
+
+        // Top panel: level-optimality per subset.
+        let mut chart = ChartBuilder::on(&top)
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(80)
             .build_cartesian_2d(x_range(last), 0.0..105.0)
-            .map_err(e2s)?
-            .set_secondary_coord(x_range(last), 0.0..signals_hi);
+            .map_err(e2s)?;
         chart
             .configure_mesh()
             .x_desc("episode")
@@ -317,15 +470,6 @@ impl Figure for LevelOptimality<'_> {
             .y_label_formatter(&|y| format!("{y:.0}"))
             .draw()
             .map_err(e2s)?;
-        chart
-            .configure_secondary_axes()
-            .y_desc("cumulative feedback signals")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .draw()
-            .map_err(e2s)?;
-
         for (subset, colour, name) in [
             (Subset::All, BLUE, "all states"),
             (Subset::Visited, ORANGE, "visited states"),
@@ -365,35 +509,67 @@ impl Figure for LevelOptimality<'_> {
                 }
             }
         }
+        legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
-        let signals: Vec<(f64, f64, f64)> = m
-            .cumulative_signals
+        // Bottom panel: cumulative signals, both counts.
+        let hi = m
+            .cumulative_signals_all
             .iter()
-            .map(|r| (f64::from(r.episode), r.mean, r.stderr))
-            .collect();
-        chart
-            .draw_secondary_series(std::iter::once(Polygon::new(
-                band(&signals),
-                GREY.mix(0.2).filled(),
-            )))
+            .chain(&m.cumulative_signals)
+            .map(|r| r.mean + r.stderr)
+            .fold(0.0, f64::max)
+            .max(1.0)
+            * 1.05;
+        let mut chart = ChartBuilder::on(&bottom)
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x_range(last), 0.0..hi)
             .map_err(e2s)?;
         chart
-            .draw_secondary_series(LineSeries::new(
-                signals.iter().map(|&(x, m, _)| (x, m)),
-                BLACK.stroke_width(2),
-            ))
-            .map_err(e2s)?
-            .label("cumulative signals (right axis)")
-            .legend(band_mark!(BLACK));
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 18))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
+            .configure_mesh()
+            .x_desc("episode")
+            .y_desc("cumulative signals")
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 18))
+            .x_labels(x_labels(last))
+            .x_label_formatter(&episode_label)
+            .light_line_style(RGBColor(238, 238, 238))
+            .y_label_formatter(&|y| format!("{y:.0}"))
             .draw()
             .map_err(e2s)?;
-        Ok(())
+        for (rows, colour, name) in [
+            (
+                &m.cumulative_signals_all,
+                GREY,
+                "all four signals (∅ included)",
+            ),
+            (
+                &m.cumulative_signals,
+                BLACK,
+                "⊕ ⊖ ⊘ (approve, disapprove, override)",
+            ),
+        ] {
+            let points: Vec<(f64, f64, f64)> = rows
+                .iter()
+                .map(|r| (f64::from(r.episode), r.mean, r.stderr))
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    band(&points),
+                    colour.mix(0.2).filled(),
+                )))
+                .map_err(e2s)?;
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().map(|&(x, m, _)| (x, m)),
+                    colour.stroke_width(2),
+                ))
+                .map_err(e2s)?
+                .label(name)
+                .legend(band_mark!(colour));
+        }
+        legend(&mut chart, SeriesLabelPosition::LowerRight)
     }
 }
 
@@ -427,96 +603,211 @@ pub(crate) fn too_large(trial: u32, rows: u64, cols: u64) -> String {
     )
 }
 
-/// The level index shown in each cell of an `rows × cols` grid for `episode`'s policy rows:
-/// the level chosen most often among the cell's states, ties to the lower level (the earlier one
-/// in `levels`); `None` for a cell without states. Rows of other episodes, rows without
-/// coordinates, rows outside the grid and rows with unknown levels are ignored.
-pub fn cell_levels(
+/// One action and level a policy chose in a map cell, and how many of the cell's states chose
+/// it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CellChoice {
+    /// The action's name.
+    pub action: String,
+    /// The level's index (its position in the level order).
+    pub level: usize,
+    /// How many of the cell's states chose this action at this level.
+    pub states: usize,
+}
+
+/// What a policy map shows in each cell of a `rows × cols` grid for `episode`'s policy rows:
+/// every (action, level) the cell's states chose, lowest level first (then by action name),
+/// each with its number of states; empty for a cell without states. A cell with several
+/// states (an obstacle: a door or crosswalk with its heading, door and traffic variants) thus
+/// shows the decision at the obstacle beside the moves of its other states. Rows of other
+/// episodes, rows without coordinates, rows outside the grid and rows with unknown levels are
+/// ignored.
+pub fn cell_choices(
     policy: &[PolicyRow],
     episode: u32,
     levels: &[String],
     rows: u32,
     cols: u32,
-) -> Vec<Vec<Option<usize>>> {
-    let (n_rows, n_cols, n_levels) = (rows as usize, cols as usize, levels.len());
-    // One flat table of counts, cell-major: no allocation per cell.
-    let mut counts = vec![0usize; n_rows * n_cols * n_levels];
+) -> Vec<Vec<Vec<CellChoice>>> {
+    let (n_rows, n_cols) = (rows as usize, cols as usize);
+    let mut cells: Vec<Vec<CellChoice>> = vec![Vec::new(); n_rows * n_cols];
     for p in policy.iter().filter(|p| p.episode == episode) {
         let (Some(r), Some(c)) = (p.row, p.col) else {
             continue;
         };
-        let Some(l) = levels.iter().position(|l| *l == p.level) else {
+        let Some(level) = levels.iter().position(|l| *l == p.level) else {
             continue;
         };
-        if r < rows && c < cols {
-            counts[(r as usize * n_cols + c as usize) * n_levels + l] += 1;
+        if r >= rows || c >= cols {
+            continue;
+        }
+        let cell = &mut cells[r as usize * n_cols + c as usize];
+        match cell
+            .iter_mut()
+            .find(|x| x.level == level && x.action == p.action)
+        {
+            Some(x) => x.states += 1,
+            None => cell.push(CellChoice {
+                action: p.action.clone(),
+                level,
+                states: 1,
+            }),
         }
     }
-    let cell = |k: usize| {
-        let cell = &counts[k * n_levels..(k + 1) * n_levels];
-        let best = cell.iter().copied().max().unwrap_or(0);
-        // `position` finds the first (lowest) level with the top count.
-        (best > 0).then(|| {
-            cell.iter()
-                .position(|&n| n == best)
-                .expect("`best` is the maximum of `cell`, so it occurs in it")
-        })
-    };
+    for cell in &mut cells {
+        cell.sort_by(|a, b| a.level.cmp(&b.level).then_with(|| a.action.cmp(&b.action)));
+    }
+    let mut cells = cells.into_iter();
     (0..n_rows)
-        .map(|r| (0..n_cols).map(|c| cell(r * n_cols + c)).collect())
+        .map(|_| cells.by_ref().take(n_cols).collect())
         .collect()
 }
 
-struct PolicyMap<'a> {
-    cells: Vec<Vec<Option<usize>>>,
-    levels: &'a [String],
-    title: String,
-    cell: u32,
+/// The shortest prefixes (at least one character) that tell `names` apart, in `names`' order.
+fn short_names(names: &[String]) -> Vec<String> {
+    let prefix = |n: &str, k: usize| n.chars().take(k).collect::<String>();
+    let longest = names.iter().map(|n| n.chars().count()).max().unwrap_or(1);
+    (1..=longest.max(1))
+        .map(|k| names.iter().map(|n| prefix(n, k)).collect::<Vec<_>>())
+        .find(|p| {
+            let mut sorted = p.clone();
+            sorted.sort();
+            sorted.dedup();
+            sorted.len() == p.len()
+        })
+        .unwrap_or_else(|| names.to_vec())
 }
 
-const MAP_TOP: u32 = 60;
-const MAP_SIDE: u32 = 20;
-const LEGEND_WIDTH: u32 = 300;
+struct PolicyMap<'a> {
+    cells: Vec<Vec<Vec<CellChoice>>>,
+    levels: &'a [String],
+    header: Header,
+    cell: u32,
+    /// The actions chosen in obstacle cells, sorted, with their letters.
+    keys: Vec<(String, String)>,
+    /// Over the obstacle cells' states: (action, level, states), as in the cells.
+    decisions: Vec<CellChoice>,
+}
 
-impl PolicyMap<'_> {
+const MAP_SIDE: u32 = 20;
+const LEGEND_WIDTH: u32 = 340;
+
+impl<'a> PolicyMap<'a> {
+    fn new(
+        cells: Vec<Vec<Vec<CellChoice>>>,
+        levels: &'a [String],
+        header: Header,
+        cell: u32,
+    ) -> PolicyMap<'a> {
+        let mut decisions: Vec<CellChoice> = Vec::new();
+        for choices in cells.iter().flatten() {
+            if choices.iter().map(|c| c.states).sum::<usize>() < 2 {
+                continue;
+            }
+            for c in choices {
+                match decisions
+                    .iter_mut()
+                    .find(|d| d.level == c.level && d.action == c.action)
+                {
+                    Some(d) => d.states += c.states,
+                    None => decisions.push(c.clone()),
+                }
+            }
+        }
+        decisions.sort_by(|a, b| a.level.cmp(&b.level).then_with(|| a.action.cmp(&b.action)));
+        let mut actions: Vec<String> = decisions.iter().map(|d| d.action.clone()).collect();
+        actions.sort();
+        actions.dedup();
+        let keys = actions.iter().cloned().zip(short_names(&actions)).collect();
+        PolicyMap {
+            cells,
+            levels,
+            header,
+            cell,
+            keys,
+            decisions,
+        }
+    }
+
     fn grid(&self) -> (u32, u32) {
         (
             self.cells.len() as u32,
             self.cells.first().map_or(0, |r| r.len() as u32),
         )
     }
+
+    fn key(&self, action: &str) -> &str {
+        self.keys
+            .iter()
+            .find(|(a, _)| a == action)
+            .map_or("", |(_, k)| k.as_str())
+    }
+
+    fn legend_height(&self) -> u32 {
+        40 + 30 * (self.levels.len() as u32 + 1) + 90 + 20 * (self.decisions.len() as u32 + 2)
+    }
 }
 
 impl Figure for PolicyMap<'_> {
     fn size(&self) -> (u32, u32) {
         let (rows, cols) = self.grid();
-        let legend_height = 40 + 30 * (self.levels.len() as u32 + 1) + 60;
         (
             MAP_SIDE + cols * self.cell + MAP_SIDE + LEGEND_WIDTH,
-            (MAP_TOP + rows * self.cell + MAP_SIDE).max(MAP_TOP + legend_height),
+            Header::HEIGHT + 10 + (rows * self.cell + MAP_SIDE).max(self.legend_height()),
         )
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(e2s)?;
-        let title = TextStyle::from((FONT, 22).into_font()).color(&BLACK);
-        root.draw(&Text::new(self.title.clone(), (MAP_SIDE as i32, 18), title))
-            .map_err(e2s)?;
-        let (x0, y0, cell) = (MAP_SIDE as i32, MAP_TOP as i32, self.cell as i32);
+        let area = self.header.draw(root)?;
+        let (x0, y0, cell) = (MAP_SIDE as i32, 10, self.cell as i32);
         let gap = i32::from(cell >= 8);
+        let letter_size = (cell * 3 / 5).clamp(8, 16);
+        let letters = TextStyle::from((FONT, letter_size).into_font())
+            .color(&BLACK)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Center,
+            ));
         for (r, row) in self.cells.iter().enumerate() {
-            for (c, level) in row.iter().enumerate() {
-                let colour = level.map_or(EMPTY_CELL, level_colour);
+            for (c, choices) in row.iter().enumerate() {
                 let (x, y) = (x0 + c as i32 * cell, y0 + r as i32 * cell);
-                root.draw(&Rectangle::new(
-                    [(x, y), (x + cell - gap, y + cell - gap)],
-                    colour.filled(),
-                ))
-                .map_err(e2s)?;
+                let (x1, y1) = (x + cell - gap, y + cell - gap);
+                let states: usize = choices.iter().map(|c| c.states).sum();
+                if states < 2 {
+                    let colour = choices
+                        .first()
+                        .map_or(EMPTY_CELL, |c| level_colour(c.level));
+                    area.draw(&Rectangle::new([(x, y), (x1, y1)], colour.filled()))
+                        .map_err(e2s)?;
+                    continue;
+                }
+                // An obstacle cell: one stripe per (action, level), lettered by the action.
+                let n = choices.len() as i32;
+                let width = x1 - x;
+                for (k, choice) in choices.iter().enumerate() {
+                    let k = k as i32;
+                    let (sx, ex) = (x + width * k / n, x + width * (k + 1) / n);
+                    area.draw(&Rectangle::new(
+                        [(sx, y), (ex, y1)],
+                        level_colour(choice.level).filled(),
+                    ))
+                    .map_err(e2s)?;
+                    if ex - sx >= letter_size / 2 + 2 && y1 - y >= letter_size {
+                        area.draw(&Text::new(
+                            self.key(&choice.action).to_string(),
+                            ((sx + ex) / 2, (y + y1) / 2),
+                            letters.clone(),
+                        ))
+                        .map_err(e2s)?;
+                    }
+                }
+                area.draw(&Rectangle::new([(x, y), (x1, y1)], BLACK.stroke_width(1)))
+                    .map_err(e2s)?;
             }
         }
         let (rows, cols) = self.grid();
-        root.draw(&Rectangle::new(
+        area.draw(&Rectangle::new(
             [
                 (x0 - 1, y0 - 1),
                 (x0 + cols as i32 * cell, y0 + rows as i32 * cell),
@@ -528,7 +819,7 @@ impl Figure for PolicyMap<'_> {
         let lx = x0 + cols as i32 * cell + MAP_SIDE as i32;
         let text = TextStyle::from((FONT, 18).into_font()).color(&BLACK);
         let small = TextStyle::from((FONT, 14).into_font()).color(&BLACK);
-        root.draw(&Text::new("level chosen", (lx, y0), text.clone()))
+        area.draw(&Text::new("level chosen", (lx, y0), text.clone()))
             .map_err(e2s)?;
         let entries = self
             .levels
@@ -536,32 +827,58 @@ impl Figure for PolicyMap<'_> {
             .enumerate()
             .map(|(i, l)| (level_colour(i), format!("{i}: {l}")))
             .chain(std::iter::once((EMPTY_CELL, "no state".to_string())));
-        for (k, (colour, label)) in entries.enumerate() {
-            let y = y0 + 34 + 30 * k as i32;
-            root.draw(&Rectangle::new(
+        let mut y = y0 + 34;
+        for (colour, label) in entries {
+            area.draw(&Rectangle::new(
                 [(lx, y), (lx + 20, y + 20)],
                 colour.filled(),
             ))
             .map_err(e2s)?;
-            root.draw(&Rectangle::new(
+            area.draw(&Rectangle::new(
                 [(lx, y), (lx + 20, y + 20)],
                 BLACK.stroke_width(1),
             ))
             .map_err(e2s)?;
-            root.draw(&Text::new(label, (lx + 30, y + 2), text.clone()))
+            area.draw(&Text::new(label, (lx + 30, y + 2), text.clone()))
                 .map_err(e2s)?;
+            y += 30;
         }
-        let y = y0 + 34 + 30 * (self.levels.len() as i32 + 1) + 10;
-        for (k, line) in [
-            "several states in a cell:",
-            "the level chosen most often,",
-            "ties to the lower level",
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            root.draw(&Text::new(line, (lx, y + 18 * k as i32), small.clone()))
+        y += 10;
+        for line in [
+            "outlined: a cell of several states (an",
+            "obstacle), one stripe per action and",
+            "level chosen there, lettered by action",
+        ] {
+            area.draw(&Text::new(line, (lx, y), small.clone()))
                 .map_err(e2s)?;
+            y += 18;
+        }
+        y += 16;
+        if !self.decisions.is_empty() {
+            area.draw(&Text::new(
+                "at obstacle states (states):",
+                (lx, y),
+                small.clone(),
+            ))
+            .map_err(e2s)?;
+            y += 20;
+            for d in &self.decisions {
+                let line = format!(
+                    "{} = {} at {}: {}",
+                    self.key(&d.action),
+                    d.action,
+                    self.levels[d.level],
+                    d.states
+                );
+                area.draw(&Rectangle::new(
+                    [(lx, y + 2), (lx + 12, y + 14)],
+                    level_colour(d.level).filled(),
+                ))
+                .map_err(e2s)?;
+                area.draw(&Text::new(line, (lx + 18, y), small.clone()))
+                    .map_err(e2s)?;
+                y += 20;
+            }
         }
         Ok(())
     }
@@ -570,7 +887,7 @@ impl Figure for PolicyMap<'_> {
 /// Rejects metrics files edited to hold `NaN` or `inf`, which no axis can show.
 fn check_finite(run_dir: &Path, m: &Metrics) -> Result<(), ReportError> {
     let dir = run_dir.join(METRICS_DIR);
-    let [e, _, l, c, _, _, _] = crate::metrics::METRICS_FILES;
+    let [e, _, l, c, ca, _, _] = crate::metrics::METRICS_FILES;
     let stats = |rows: &[EpisodeStat]| {
         rows.iter()
             .position(|r| !(r.mean.is_finite() && r.stderr.is_finite()))
@@ -583,6 +900,7 @@ fn check_finite(run_dir: &Path, m: &Metrics) -> Result<(), ReportError> {
         (e, stats(&m.expected_cost)),
         (l, subsets),
         (c, stats(&m.cumulative_signals)),
+        (ca, stats(&m.cumulative_signals_all)),
     ] {
         if let Some(i) = bad {
             return Err(ReportError::row(
@@ -604,15 +922,20 @@ fn first_policy(run_dir: &Path, levels: &[String]) -> Result<(u32, Vec<PolicyRow
 }
 
 /// Draws every plot of `run_dir` from `metrics/` (written by [`aggregate`](crate::aggregate))
-/// and the first completed trial's `policy.csv`, into `plots/` as SVG and PNG:
+/// and the first completed trial's `policy.csv`, into `plots/` as SVG and PNG, each titled with
+/// `settings`' experiment and key settings:
 ///
 /// - `expected_cost`: the mean expected cost per episode with a ±stderr band;
-/// - `level_optimality`: all / visited / reachable level-optimality (percent, left axis) with
-///   bands, and cumulative signals on a second (right) axis;
+/// - `expected_cost_by_start`, when [`RunSettings::cost_by_start`]: per start, the mean over
+///   trials of the expected cost of each trial's k-th episode from it (reads every completed
+///   trial's `episodes.csv`; a stale one is removed otherwise);
+/// - `level_optimality`: all / visited / reachable level-optimality (percent) with bands, and
+///   below it, on its own panel, the cumulative signals (⊕ ⊖ ⊘, and all four);
 /// - `policy_first`, `policy_last`: the policy maps at the first and the last episode, for grid
-///   domains (skipped, with a note in [`PlotOutput::skipped`], when `policy.csv` has no
-///   coordinates; stale policy maps are then removed).
-pub fn plot(run_dir: &Path) -> Result<PlotOutput, ReportError> {
+///   domains (the action and level of every state of a cell, [`cell_choices`]; skipped, with a
+///   note in [`PlotOutput::skipped`], when `policy.csv` has no coordinates; stale policy maps
+///   are then removed).
+pub fn plot(run_dir: &Path, settings: &RunSettings) -> Result<PlotOutput, ReportError> {
     ensure_font().map_err(|message| ReportError::Plot {
         path: run_dir.join(PLOTS_DIR),
         message,
@@ -634,6 +957,7 @@ pub fn plot(run_dir: &Path) -> Result<PlotOutput, ReportError> {
         &ExpectedCost {
             rows: &metrics.expected_cost,
             trials: trials.clone(),
+            header: Header::new(settings, "expected cost per episode", &trials),
         },
         &dir,
         "expected_cost",
@@ -641,18 +965,41 @@ pub fn plot(run_dir: &Path) -> Result<PlotOutput, ReportError> {
     out.written.extend(render(
         &LevelOptimality {
             metrics: &metrics,
-            trials,
+            header: Header::new(
+                settings,
+                "level-optimality and cumulative feedback signals",
+                &trials,
+            ),
         },
         &dir,
         "level_optimality",
     )?);
+
+    let by_start = "expected_cost_by_start";
+    if settings.cost_by_start {
+        let discovery = read::discover(run_dir, None)?;
+        let trials = discovery
+            .complete
+            .iter()
+            .map(|(i, d)| Ok((*i, read::load_episodes(*i, &d.join(EpisodeRow::FILE))?)))
+            .collect::<Result<Vec<_>, ReportError>>()?;
+        let header = Header::new(
+            settings,
+            "expected cost per start, by visit",
+            &trials_text_of(trials.len()),
+        );
+        out.written
+            .extend(render(&CostByStart::new(&trials, header), &dir, by_start)?);
+    } else {
+        remove_stale(&dir, &[by_start])?;
+    }
 
     let levels = metrics.levels();
     let (trial, policy) = first_policy(run_dir, &levels)?;
     let stems = ["policy_first", "policy_last"];
     match grid_size(&policy).map(|(r, c)| (r, c, drawable(r, c))) {
         Some((rows, cols, None)) => {
-            remove_stale_maps(&dir, stems)?;
+            remove_stale(&dir, &stems)?;
             out.skipped.push(format!(
                 "policy_first, policy_last: {}",
                 too_large(trial, rows, cols)
@@ -661,19 +1008,26 @@ pub fn plot(run_dir: &Path) -> Result<PlotOutput, ReportError> {
         Some((_, _, Some((rows, cols)))) => {
             let first = policy.iter().map(|p| p.episode).min().unwrap_or(0);
             let last = policy.iter().map(|p| p.episode).max().unwrap_or(0);
-            let cell = (720 / cols.max(1)).min(560 / rows.max(1)).clamp(4, 40);
+            let cell = (1000 / cols.max(1)).min(800 / rows.max(1)).clamp(4, 40);
             for (stem, episode) in stems.into_iter().zip([first, last]) {
-                let map = PolicyMap {
-                    cells: cell_levels(&policy, episode, &levels, rows, cols),
-                    levels: &levels,
-                    title: format!("Policy at episode {episode} (trial {trial}): level per cell"),
-                    cell,
+                let what = format!("policy at episode {episode}, trial {trial}");
+                let mut header = Header::new(settings, &what, "");
+                header.subtitle = if settings.brief.is_empty() {
+                    "action and level per cell".to_string()
+                } else {
+                    format!("{} · action and level per cell", settings.brief)
                 };
+                let map = PolicyMap::new(
+                    cell_choices(&policy, episode, &levels, rows, cols),
+                    &levels,
+                    header,
+                    cell,
+                );
                 out.written.extend(render(&map, &dir, stem)?);
             }
         }
         None => {
-            remove_stale_maps(&dir, stems)?;
+            remove_stale(&dir, &stems)?;
             out.skipped.push(format!(
                 "policy_first, policy_last: trial {trial}'s policy.csv has no row/col (not a grid domain)"
             ));
@@ -682,8 +1036,8 @@ pub fn plot(run_dir: &Path) -> Result<PlotOutput, ReportError> {
     Ok(out)
 }
 
-/// Removes policy maps an earlier run drew, when they are not drawn now.
-fn remove_stale_maps(dir: &Path, stems: [&str; 2]) -> Result<(), ReportError> {
+/// Removes plots an earlier rebuild drew, when they are not drawn now.
+fn remove_stale(dir: &Path, stems: &[&str]) -> Result<(), ReportError> {
     for stem in stems {
         for ext in ["svg", "png"] {
             let stale = dir.join(format!("{stem}.{ext}"));
@@ -717,23 +1071,69 @@ mod tests {
             .to_vec()
     }
 
+    fn choice(action: &str, level: usize, states: usize) -> CellChoice {
+        CellChoice {
+            action: action.into(),
+            level,
+            states,
+        }
+    }
+
     #[test]
-    fn a_cell_takes_the_most_chosen_level_and_ties_go_down() {
-        let rows = vec![
-            // cell (0,0): unsupervised ×2, none ×1 → unsupervised
-            p(0, "a-n", 0, 0, "unsupervised"),
-            p(0, "a-e", 0, 0, "unsupervised"),
-            p(0, "a-s", 0, 0, "none"),
-            // cell (0,1): verified ×1, supervised ×1 → tie → verified (lower)
-            p(0, "b-n", 0, 1, "supervised"),
-            p(0, "b-e", 0, 1, "verified"),
+    fn a_cell_lists_every_action_and_level_its_states_chose_lowest_level_first() {
+        let mut door = vec![
+            // cell (0,0), a door: open at verified where closed, go on at unsupervised
+            p(0, "a-n closed", 0, 0, "unsupervised"),
+            p(0, "a-e open", 0, 0, "unsupervised"),
+            p(0, "a-s open", 0, 0, "unsupervised"),
+            // cell (0,1): one state
+            p(0, "b", 0, 1, "supervised"),
             // cell (1,1): only in episode 5 → empty for episode 0
             p(5, "c", 1, 1, "none"),
         ];
-        let cells = cell_levels(&rows, 0, &levels(), 2, 2);
-        assert_eq!(cells, vec![vec![Some(3), Some(1)], vec![None, None]]);
-        let cells = cell_levels(&rows, 5, &levels(), 2, 2);
-        assert_eq!(cells, vec![vec![None, None], vec![None, Some(0)]]);
+        door[0].action = "open".into();
+        door[0].level = "verified".into();
+        let cells = cell_choices(&door, 0, &levels(), 2, 2);
+        assert_eq!(
+            cells,
+            vec![
+                vec![
+                    vec![choice("open", 1, 1), choice("go", 3, 2)],
+                    vec![choice("go", 2, 1)]
+                ],
+                vec![vec![], vec![]]
+            ]
+        );
+        let cells = cell_choices(&door, 5, &levels(), 2, 2);
+        assert_eq!(cells[1][1], vec![choice("go", 0, 1)]);
+        assert!(cells[0][0].is_empty());
+        // The map's key and its totals over obstacle cells (those of several states).
+        let map = PolicyMap::new(
+            cell_choices(&door, 0, &levels(), 2, 2),
+            &[],
+            Header::new(&RunSettings::default(), "t", "1 trial"),
+            10,
+        );
+        assert_eq!(
+            map.decisions,
+            vec![choice("open", 1, 1), choice("go", 3, 2)]
+        );
+        assert_eq!(map.key("open"), "o");
+    }
+
+    #[test]
+    fn short_names_are_the_shortest_distinct_prefixes() {
+        let names = |xs: &[&str]| xs.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            short_names(&names(&["east", "north", "open"])),
+            names(&["e", "n", "o"])
+        );
+        assert_eq!(
+            short_names(&names(&["south", "stop", "wait"])),
+            names(&["so", "st", "wa"])
+        );
+        assert_eq!(short_names(&names(&["a", "ab"])), names(&["a", "ab"]));
+        assert!(short_names(&[]).is_empty());
     }
 
     #[test]

@@ -243,7 +243,7 @@ pub(crate) fn load_trial(
     })
 }
 
-fn load_episodes(index: u32, path: &Path) -> Result<Vec<EpisodeRow>, ReportError> {
+pub(crate) fn load_episodes(index: u32, path: &Path) -> Result<Vec<EpisodeRow>, ReportError> {
     let rows = read_csv::<EpisodeRow>(path, EpisodeRow::HEADER)?;
     if rows.is_empty() {
         return Err(ReportError::row(path, None, "no episodes"));

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use crate::fsio;
 use crate::rows::{Signal, Subset};
+use crate::stats::mean_stderr;
 use crate::{Aggregate, AggregateOptions, ReportError};
 
 /// The summary's file name in the run directory.
@@ -87,7 +88,67 @@ pub struct PaperReference {
     pub level_optimality: Vec<PaperLevelOptimality>,
     /// The total number of feedback signals received (Figure 2, §6).
     pub total_signals: Option<Claim>,
+    /// The paper's expected-cost figure (Figures 3 and 4 give a curve, no numbers).
+    pub expected_cost: Option<PaperCurve>,
+    /// Why this implementation's values can differ from the paper's, one short note per part.
+    pub notes: PaperNotes,
 }
+
+/// A figure the paper gives as a curve only: its name and what the text says of it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PaperCurve {
+    /// The figure (e.g. `Fig. 3`).
+    pub figure: String,
+    /// The paper's words about the curve, quoted.
+    pub words: String,
+}
+
+/// Short notes on why a run's values can differ from the paper's; each is printed under its
+/// section with a link to `docs/experiments.md`'s "Differences from the paper".
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PaperNotes {
+    /// On Table 1 (percent of actions per level).
+    pub actions_per_level: Option<String>,
+    /// On the level-optimality values.
+    pub level_optimality: Option<String>,
+    /// On the signal count.
+    pub signals: Option<String>,
+    /// On the expected-cost curve.
+    pub expected_cost: Option<String>,
+}
+
+/// The settings that decided a run's results, as the runner knows them (the spec in
+/// `config.ron`, the domain files in `inputs/domain/`): `summary.md` lists them, and the plots'
+/// titles name the experiment and [`RunSettings::brief`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RunSettings {
+    /// The experiment's name.
+    pub experiment: String,
+    /// The key settings in one short line for plot titles (e.g. `κ₀ kappa.ron, gated
+    /// (stationary), ε 0.05`); empty when unknown.
+    pub brief: String,
+    /// Every setting that decides the results, as (name, value), in display order.
+    pub settings: Vec<(String, String)>,
+    /// `docs/experiments.md` relative to the run directory, when the run directory lies inside
+    /// the repository; the notes on differences link to it.
+    pub experiments_doc: Option<String>,
+    /// Whether the expected cost is also shown per episode start (the AV, whose location is
+    /// redrawn every episode, so the mean over trials mixes locations of different costs).
+    pub cost_by_start: bool,
+}
+
+impl RunSettings {
+    /// No settings known beyond the experiment's name.
+    pub fn named(experiment: impl Into<String>) -> RunSettings {
+        RunSettings {
+            experiment: experiment.into(),
+            ..RunSettings::default()
+        }
+    }
+}
+
+/// The anchor of the section of `docs/experiments.md` the notes link to.
+pub const DIFFERENCES_ANCHOR: &str = "#differences-from-the-paper";
 
 impl PaperReference {
     /// An experiment the paper reports nothing for.
@@ -97,6 +158,8 @@ impl PaperReference {
             actions_per_level: Vec::new(),
             level_optimality: Vec::new(),
             total_signals: None,
+            expected_cost: None,
+            notes: PaperNotes::default(),
         }
     }
 
@@ -123,6 +186,33 @@ impl PaperReference {
                 at(Subset::Reachable, 100.0),
             ],
             total_signals: Some(Claim::about(275.0)),
+            expected_cost: Some(PaperCurve {
+                figure: "Fig. 3".into(),
+                words: "after an initial spike in the early episodes, the expected cost \
+                        steadily decreases towards a steady state"
+                    .into(),
+            }),
+            notes: PaperNotes {
+                actions_per_level: Some(
+                    "Here κ₀ lets every action of a state without an obstacle run at every \
+                     level up to unsupervised from episode 0, and gated exploration grants \
+                     levels within the first episodes rather than one level per episode, so \
+                     level 3 dominates from the start."
+                        .into(),
+                ),
+                level_optimality: Some(
+                    "Level-optimality compares the plan with the competence χ of the agent's \
+                     own κ under λᴴ (Definition 4.3); the paper leaves open which κ χ is \
+                     taken under."
+                        .into(),
+                ),
+                signals: Some(signals_note()),
+                expected_cost: Some(
+                    "Gated exploration grants levels within the first episodes, so the \
+                     decrease is a step after episode 0 rather than a steady decline."
+                        .into(),
+                ),
+            },
         }
     }
 
@@ -139,6 +229,18 @@ impl PaperReference {
             actions_per_level: Vec::new(),
             level_optimality: vec![all(150, 95.0), all(450, 100.0)],
             total_signals: Some(Claim::about(375.0)),
+            expected_cost: None,
+            notes: PaperNotes {
+                level_optimality: Some(
+                    "κ₀ is {none, verified} for every action of an obstacle state (§6) and κ \
+                     is widened only where the agent acts or across states that look alike, \
+                     so obstacle states whose planned action is never executed there stay \
+                     below their competence."
+                        .into(),
+                ),
+                signals: Some(signals_note()),
+                ..PaperNotes::default()
+            },
         }
     }
 
@@ -155,6 +257,26 @@ impl PaperReference {
             actions_per_level: Vec::new(),
             level_optimality: vec![plateau(Subset::All), plateau(Subset::Visited)],
             total_signals: Some(Claim::below(60.0)),
+            expected_cost: Some(PaperCurve {
+                figure: "Fig. 4".into(),
+                words: "the expected cost decreases consistently with each episode".into(),
+            }),
+            notes: PaperNotes {
+                level_optimality: Some(
+                    "Only the location is generalised (§6), and many of the AV's situations \
+                     are rare, so part of the state space is never visited in a situation \
+                     the agent can generalise from."
+                        .into(),
+                ),
+                signals: Some(signals_note()),
+                expected_cost: Some(
+                    "The location is redrawn every episode, so the per-episode mean mixes \
+                     locations of different costs; the window means and the per-location \
+                     table smooth that out."
+                        .into(),
+                ),
+                ..PaperNotes::default()
+            },
         }
     }
 
@@ -173,7 +295,15 @@ impl PaperReference {
         !self.actions_per_level.is_empty()
             || !self.level_optimality.is_empty()
             || self.total_signals.is_some()
+            || self.expected_cost.is_some()
     }
+}
+
+/// The note on the signal count, shared by the three experiments.
+fn signals_note() -> String {
+    "The paper does not say which signals it counts; both counts are shown. Gated exploration \
+     here stops at λ-stationarity (Definition 4.4), a stopping rule the paper does not give."
+        .into()
 }
 
 /// The episodes the level tables show: 0, 25, 100, 150 and the last, those that exist.
@@ -200,9 +330,180 @@ fn trial_list(indices: &[u32]) -> String {
         .join(", ")
 }
 
-/// Renders `summary.md` for `aggregate` beside `paper`'s values. Deterministic: numbers are
-/// printed with one decimal (`{:.1}`).
-pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
+/// The note on a difference from the paper, with its link.
+fn write_note(s: &mut String, note: Option<&String>, settings: &RunSettings) {
+    let Some(note) = note else { return };
+    let link = match &settings.experiments_doc {
+        Some(doc) => {
+            format!("[docs/experiments.md, Differences from the paper]({doc}{DIFFERENCES_ANCHOR})")
+        }
+        None => "`docs/experiments.md`, “Differences from the paper”".to_string(),
+    };
+    let _ = writeln!(s, "\n*Why it can differ:* {note} ({link})");
+}
+
+/// The episode windows the expected-cost table averages over: the first and the last `k`
+/// episodes, `k` = 10 or half the run if shorter (at least 1).
+fn cost_windows(last: u32) -> [(u32, u32); 2] {
+    let episodes = last + 1;
+    let k = (episodes / 2).clamp(1, 10);
+    [(0, k - 1), (last + 1 - k, last)]
+}
+
+/// Mean ± standard error over trials of each trial's mean of `values` over episodes
+/// `from..=to` (trials without such episodes left out), with the number of trials.
+fn window_stat(
+    trials: &[crate::TrialCosts],
+    values: impl Fn(&crate::TrialCosts) -> &[f64],
+    (from, to): (u32, u32),
+) -> Option<(f64, f64, usize)> {
+    let means: Vec<f64> = trials
+        .iter()
+        .filter_map(|t| {
+            let v = values(t);
+            let w = v.get(from as usize..=(to as usize).min(v.len().checked_sub(1)?))?;
+            (!w.is_empty()).then(|| w.iter().sum::<f64>() / w.len() as f64)
+        })
+        .collect();
+    mean_stderr(&means).map(|(m, se)| (m, se, means.len()))
+}
+
+fn pm_n(stat: Option<(f64, f64, usize)>) -> (String, String) {
+    stat.map_or(("—".into(), "0".into()), |(m, se, n)| {
+        (format!("{m:.2} ± {se:.2}"), n.to_string())
+    })
+}
+
+fn episodes_text((from, to): (u32, u32)) -> String {
+    if from == to {
+        format!("{from}")
+    } else {
+        format!("{from}–{to}")
+    }
+}
+
+/// The expected-cost section: window means over trials, and per start when asked.
+fn write_expected_cost(
+    s: &mut String,
+    aggregate: &Aggregate,
+    paper: &PaperReference,
+    settings: &RunSettings,
+) {
+    let last = aggregate.last_episode();
+    let costs = &aggregate.trial_costs;
+    let figure = paper
+        .expected_cost
+        .as_ref()
+        .map_or(String::new(), |c| format!(" ({})", c.figure));
+    let _ = writeln!(s, "\n## Expected cost{figure}\n");
+    let _ = writeln!(
+        s,
+        "The expected cost V̄(s̄₀) of each episode's plan (`plots/expected_cost.{{svg,png}}`) and \
+         the realised cost of the episode as it ran: each trial's mean over the episodes shown, \
+         then the mean ± standard error over those trials (n)."
+    );
+    let [first, tail] = cost_windows(last);
+    let _ = writeln!(s, "\n| Episodes | n | Expected cost | Realised cost |");
+    let _ = writeln!(s, "|---------|--:|------:|------:|");
+    let mut rows = vec![
+        ((0, 0), "first episode".to_string()),
+        (first, format!("first {}", first.1 - first.0 + 1)),
+        (tail, format!("last {}", tail.1 - tail.0 + 1)),
+        ((last, last), "last episode".to_string()),
+    ];
+    rows.dedup_by(|a, b| a.0 == b.0);
+    for (window, name) in rows {
+        let (exp, n) = pm_n(window_stat(costs, |t| &t.expected, window));
+        let (real, _) = pm_n(window_stat(costs, |t| &t.realised, window));
+        let _ = writeln!(
+            s,
+            "| {} ({name}) | {n} | {exp} | {real} |",
+            episodes_text(window)
+        );
+    }
+    if settings.cost_by_start {
+        write_cost_by_start(s, costs);
+    }
+    if let Some(curve) = &paper.expected_cost {
+        let _ = writeln!(
+            s,
+            "\nThe paper gives {} as a curve without numbers: “{}”.",
+            curve.figure, curve.words
+        );
+        write_note(s, paper.notes.expected_cost.as_ref(), settings);
+    }
+}
+
+/// Per episode start: the expected cost at each trial's first and last episode there.
+fn write_cost_by_start(s: &mut String, costs: &[crate::TrialCosts]) {
+    let mut starts: Vec<&str> = costs
+        .iter()
+        .flat_map(|t| t.start.iter().map(String::as_str))
+        .collect();
+    starts.sort_unstable();
+    starts.dedup();
+    let _ = writeln!(
+        s,
+        "\nPer start (the start is redrawn every episode): the expected cost at each trial's \
+         first and last episode from that start, mean ± standard error over the trials that \
+         started there (n).\n"
+    );
+    let _ = writeln!(
+        s,
+        "| Start | n | First episode there | Last episode there |"
+    );
+    let _ = writeln!(s, "|-------|--:|------:|------:|");
+    for start in starts {
+        let mut firsts = Vec::new();
+        let mut lasts = Vec::new();
+        for t in costs {
+            let at = |i: &usize| t.start[*i] == start;
+            let mut idx = 0..t.start.len().min(t.expected.len());
+            if let Some(i) = idx.clone().find(at) {
+                firsts.push(t.expected[i]);
+            }
+            if let Some(i) = idx.rfind(at) {
+                lasts.push(t.expected[i]);
+            }
+        }
+        let cell = |xs: &[f64]| {
+            mean_stderr(xs).map_or("—".to_string(), |(m, se)| format!("{m:.2} ± {se:.2}"))
+        };
+        let _ = writeln!(
+            s,
+            "| {start} | {} | {} | {} |",
+            firsts.len(),
+            cell(&firsts),
+            cell(&lasts)
+        );
+    }
+}
+
+/// The settings table.
+fn write_settings(s: &mut String, settings: &RunSettings) {
+    if settings.settings.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "\n## Settings\n");
+    let _ = writeln!(
+        s,
+        "What decides the results (`config.ron` and `inputs/domain/` of this directory hold \
+         them in full)."
+    );
+    let _ = writeln!(s, "\n| Setting | Value |");
+    let _ = writeln!(s, "|---------|-------|");
+    for (name, value) in &settings.settings {
+        let _ = writeln!(s, "| {name} | {value} |");
+    }
+}
+
+/// Renders `summary.md` for `aggregate` beside `paper`'s values, with the run's `settings`.
+/// Deterministic: numbers are printed with one decimal (`{:.1}`), costs with two.
+pub fn render_summary(
+    aggregate: &Aggregate,
+    paper: &PaperReference,
+    settings: &RunSettings,
+) -> String {
     let mut s = String::new();
     let m = &aggregate.metrics;
     let last = aggregate.last_episode();
@@ -245,7 +546,9 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
     if paper.has_values() {
         let _ = writeln!(
             s,
-            "Values in [brackets] are the paper's (Basich et al., AAMAS 2020, §6)."
+            "A value in [brackets] is the paper's (Basich et al., AAMAS 2020, §6), beside this \
+             run's: `a ± b [c]` reads \"this run a ± b, the paper c\". The paper states some values as \"∼x\", written `≈x`, or \"fewer than x\", written `<x`. \
+             Under each table a note says why the two can differ."
         );
     } else {
         let _ = writeln!(
@@ -253,6 +556,8 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
             "The paper (Basich et al., AAMAS 2020) reports no values for this experiment."
         );
     }
+
+    write_settings(&mut s, settings);
 
     // Percent of actions per level.
     let points = checkpoints(last);
@@ -321,6 +626,11 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
             .collect();
         let _ = writeln!(s, "| {e} | {} |", cells.join(" | "));
     }
+    if table1 {
+        write_note(&mut s, paper.notes.actions_per_level.as_ref(), settings);
+    }
+
+    write_expected_cost(&mut s, aggregate, paper, settings);
 
     // Level-optimality.
     let _ = writeln!(s, "\n## Level-optimality at the last episode ({last})\n");
@@ -364,6 +674,9 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
         };
         let _ = writeln!(s, "| {subset} | {cell} | {n} | {paper_text} |");
     }
+    if !paper.level_optimality.is_empty() {
+        write_note(&mut s, paper.notes.level_optimality.as_ref(), settings);
+    }
 
     // Signals.
     let _ = writeln!(s, "\n## Feedback signals\n");
@@ -395,6 +708,9 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
         {
             let _ = writeln!(s, "| {signal} | {} |", pm(r.mean, r.stderr));
         }
+    }
+    if paper.total_signals.is_some() {
+        write_note(&mut s, paper.notes.signals.as_ref(), settings);
     }
 
     // Truncation.
@@ -432,9 +748,11 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
             let _ = writeln!(
                 s,
                 "`plots/policy_first.{{svg,png}}` (episode {}) and `plots/policy_last.{{svg,png}}` \
-                 (episode {}) show trial {}'s policy on the {rows} × {cols} grid. Each cell is \
-                 coloured by the level chosen most often among the cell's states (headings, \
-                 door or traffic variants); ties go to the lower level.",
+                 (episode {}) show trial {}'s policy on the {rows} × {cols} grid. A cell of one \
+                 state is coloured by its level; a cell of several states (an obstacle, with its \
+                 heading, door or traffic variants) is outlined and split into one stripe per \
+                 action and level its states chose, lowest level first, each lettered by the \
+                 action; beside the map, the number of obstacle states per action and level.",
                 p.first_episode, p.last_episode, p.trial
             );
         }
@@ -451,10 +769,15 @@ pub fn render_summary(aggregate: &Aggregate, paper: &PaperReference) -> String {
 }
 
 /// Reads the run's completed trials (as [`Aggregate::load`] does; `metrics/` is not needed),
-/// renders `summary.md` beside `paper` and writes it atomically. Returns the text.
-pub fn summarize(run_dir: &Path, paper: &PaperReference) -> Result<String, ReportError> {
+/// renders `summary.md` beside `paper` with `settings` and writes it atomically. Returns the
+/// text.
+pub fn summarize(
+    run_dir: &Path,
+    paper: &PaperReference,
+    settings: &RunSettings,
+) -> Result<String, ReportError> {
     let aggregate = Aggregate::load(run_dir, &AggregateOptions::default())?;
-    let text = render_summary(&aggregate, paper);
+    let text = render_summary(&aggregate, paper, settings);
     fsio::write_file(&run_dir.join(SUMMARY_FILE), text.as_bytes())?;
     Ok(text)
 }
@@ -471,6 +794,69 @@ mod tests {
         assert_eq!(checkpoints(149), vec![0, 25, 100, 149]);
         assert_eq!(checkpoints(150), vec![0, 25, 100, 150]);
         assert_eq!(checkpoints(499), vec![0, 25, 100, 150, 499]);
+    }
+
+    fn costs(trial: u32, expected: &[f64], start: &[&str]) -> crate::TrialCosts {
+        crate::TrialCosts {
+            trial,
+            expected: expected.to_vec(),
+            realised: expected.iter().map(|c| c + 1.0).collect(),
+            start: start.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+
+    #[test]
+    fn cost_windows_are_ten_episodes_or_half_the_run() {
+        assert_eq!(cost_windows(0), [(0, 0), (0, 0)]);
+        assert_eq!(cost_windows(4), [(0, 1), (3, 4)]);
+        assert_eq!(cost_windows(150), [(0, 9), (141, 150)]);
+    }
+
+    #[test]
+    fn window_means_are_per_trial_then_over_trials() {
+        let trials = [
+            costs(0, &[4.0, 2.0, 6.0], &["a", "b", "a"]),
+            costs(1, &[8.0, 4.0], &["b", "b"]),
+        ];
+        // Trial means over episodes 0–1: 3 and 6; mean 4.5, stderr 1.5.
+        let (m, se, n) = window_stat(&trials, |t| &t.expected, (0, 1)).unwrap();
+        assert_eq!((m, se, n), (4.5, 1.5, 2));
+        // Episode 2 only in trial 0.
+        assert_eq!(
+            window_stat(&trials, |t| &t.realised, (2, 2)),
+            Some((7.0, 0.0, 1))
+        );
+        assert_eq!(window_stat(&trials, |t| &t.expected, (5, 6)), None);
+
+        let mut s = String::new();
+        write_cost_by_start(&mut s, &trials);
+        // a: trial 0 only, first 4, last 6; b: trial 0 (2, 2) and trial 1 (8, 4).
+        assert!(s.contains("| a | 1 | 4.00 ± 0.00 | 6.00 ± 0.00 |"), "{s}");
+        assert!(s.contains("| b | 2 | 5.00 ± 3.00 | 3.00 ± 1.00 |"), "{s}");
+    }
+
+    #[test]
+    fn notes_link_to_the_differences_when_the_docs_are_known() {
+        let note = "n".to_string();
+        let mut s = String::new();
+        write_note(&mut s, Some(&note), &RunSettings::named("x"));
+        assert!(
+            s.contains("`docs/experiments.md`, “Differences from the paper”"),
+            "{s}"
+        );
+        let mut s = String::new();
+        let settings = RunSettings {
+            experiments_doc: Some("../../docs/experiments.md".into()),
+            ..RunSettings::named("x")
+        };
+        write_note(&mut s, Some(&note), &settings);
+        assert!(
+            s.contains("](../../docs/experiments.md#differences-from-the-paper)"),
+            "{s}"
+        );
+        let mut s = String::new();
+        write_note(&mut s, None, &settings);
+        assert!(s.is_empty());
     }
 
     #[test]

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use cas_report::{
     ActionsPerLevelRow, AggregateOptions, EpisodeRow, FeedbackRow, LevelOptimalityRow,
-    MissingReason, MissingTrial, PaperReference, PolicyRow, ReportError, Signal, Subset,
-    TrialWriter, aggregate, aggregate_with, plot, summarize, trial_dir_name,
+    MissingReason, MissingTrial, PaperReference, PolicyRow, ReportError, RunSettings, Signal,
+    Subset, TrialWriter, aggregate, aggregate_with, plot, summarize, trial_dir_name,
 };
 
 const LEVELS: [&str; 4] = ["none", "verified", "supervised", "unsupervised"];
@@ -428,7 +428,7 @@ fn incomplete_and_absent_trials_are_listed_as_missing_and_not_counted() {
         agg.trials.iter().map(|t| t.index).collect::<Vec<_>>(),
         [0, 2]
     );
-    let text = summarize(&run, &PaperReference::none("x")).unwrap();
+    let text = summarize(&run, &PaperReference::none("x"), &RunSettings::named("x")).unwrap();
     assert!(
         text.contains("Missing trials (not counted): 1 (no directory), 3 (no done.json), 4 (only trial-004.tmp)."),
         "{text}"
@@ -644,7 +644,7 @@ fn re_aggregation_is_byte_identical() {
     let paper = PaperReference::campus_single();
     aggregate(&run).unwrap();
     let first = metrics_bytes(&run);
-    let summary = summarize(&run, &paper).unwrap();
+    let summary = summarize(&run, &paper, &RunSettings::named("campus-single")).unwrap();
     assert_eq!(
         first.len(),
         cas_report::METRICS_FILES.len(),
@@ -652,13 +652,19 @@ fn re_aggregation_is_byte_identical() {
     );
     aggregate(&run).unwrap();
     assert_eq!(metrics_bytes(&run), first);
-    assert_eq!(summarize(&run, &paper).unwrap(), summary);
+    assert_eq!(
+        summarize(&run, &paper, &RunSettings::named("campus-single")).unwrap(),
+        summary
+    );
     assert_eq!(read(&run.join("summary.md")), summary);
     // An independent run directory with the same trials gives the same bytes.
     let (_tmp2, run2) = synthetic_run(true);
     aggregate(&run2).unwrap();
     assert_eq!(metrics_bytes(&run2), first);
-    assert_eq!(summarize(&run2, &paper).unwrap(), summary);
+    assert_eq!(
+        summarize(&run2, &paper, &RunSettings::named("campus-single")).unwrap(),
+        summary
+    );
 }
 
 fn png_size(bytes: &[u8]) -> (u32, u32) {
@@ -673,7 +679,12 @@ fn png_size(bytes: &[u8]) -> (u32, u32) {
 fn plots_are_valid_png_and_svg_with_the_band_explained() {
     let (_tmp, run) = synthetic_run(true);
     aggregate(&run).unwrap();
-    let out = plot(&run).unwrap();
+    let settings = RunSettings {
+        experiment: "campus-single".into(),
+        brief: "κ₀ kappa.ron, gated (stationary, T 1), ε 0.05, seed 2020".into(),
+        ..RunSettings::default()
+    };
+    let out = plot(&run, &settings).unwrap();
     assert!(out.skipped.is_empty(), "{:?}", out.skipped);
     let plots = run.join("plots");
     let stems = [
@@ -695,32 +706,44 @@ fn plots_are_valid_png_and_svg_with_the_band_explained() {
     names.sort();
     assert_eq!(names.len(), 8, "no temporary file left: {names:?}");
 
-    for stem in ["expected_cost", "level_optimality"] {
+    // A 64-pixel header (title and settings) above each chart; two panels for level-optimality.
+    for (stem, size) in [
+        ("expected_cost", (1000, 664)),
+        ("level_optimality", (1000, 964)),
+    ] {
         let (w, h) = png_size(&fs::read(plots.join(format!("{stem}.png"))).unwrap());
-        assert_eq!((w, h), (1000, 600), "{stem}");
+        assert_eq!((w, h), size, "{stem}");
     }
-    // 3 × 4 grid: cell = min(720/4, 560/3).clamp(4, 40) = 40.
+    // 3 × 4 grid: cell = min(1000/4, 800/3).clamp(4, 40) = 40; the legend is 340 wide.
     let (w, h) = png_size(&fs::read(plots.join("policy_first.png")).unwrap());
-    assert_eq!((w, h), (20 + 4 * 40 + 20 + 300, 60 + (40 + 30 * 5 + 60)));
+    assert_eq!(w, 20 + 4 * 40 + 20 + 340);
+    assert!(h >= 64 + 10 + 3 * 40 + 20, "{h}");
 
+    let subtitle = "κ₀ kappa.ron, gated (stationary, T 1), ε 0.05, seed 2020 · mean ± \
+                    standard error over 3 trials";
     let svg = read(&plots.join("expected_cost.svg"));
     assert!(svg.starts_with("<svg"), "{}", &svg[..80]);
-    assert!(svg.contains("mean ± standard error over 3 trials"));
+    assert!(svg.contains("campus-single: expected cost per episode"));
+    assert!(svg.contains(subtitle));
     assert!(svg.trim_end().ends_with("</svg>"));
     let svg = read(&plots.join("level_optimality.svg"));
     assert!(svg.starts_with("<svg"));
     for label in [
-        "Level-optimality (mean ± standard error over 3 trials)",
+        "campus-single: level-optimality and cumulative feedback signals",
+        subtitle,
         "all states",
         "visited states",
         "reachable states",
-        "cumulative signals (right axis)",
-        "cumulative feedback signals",
+        "level-optimal states (%)",
+        "cumulative signals",
+        "⊕ ⊖ ⊘ (approve, disapprove, override)",
+        "all four signals (∅ included)",
     ] {
         assert!(svg.contains(label), "missing {label}");
     }
     let svg = read(&plots.join("policy_last.svg"));
-    assert!(svg.contains("Policy at episode 4 (trial 0)"));
+    assert!(svg.contains("campus-single: policy at episode 4, trial 0"));
+    assert!(svg.contains("action and level per cell"));
     for (i, l) in LEVELS.iter().enumerate() {
         assert!(svg.contains(&format!("{i}: {l}")), "legend for {l}");
     }
@@ -730,19 +753,24 @@ fn plots_are_valid_png_and_svg_with_the_band_explained() {
 fn policy_maps_are_skipped_without_coordinates() {
     let (_tmp, run) = synthetic_run(true);
     aggregate(&run).unwrap();
-    plot(&run).unwrap();
+    plot(&run, &RunSettings::named("x")).unwrap();
     assert!(run.join("plots/policy_first.png").exists());
     // The same run on a non-grid domain: the stale maps go, with a note.
     let (_tmp2, run2) = synthetic_run(false);
     fs::rename(run.join("plots"), run2.join("plots")).unwrap();
     aggregate(&run2).unwrap();
-    let out = plot(&run2).unwrap();
+    let out = plot(&run2, &RunSettings::named("x")).unwrap();
     assert_eq!(out.written.len(), 4);
     assert_eq!(out.skipped.len(), 1);
     assert!(out.skipped[0].contains("no row/col"), "{}", out.skipped[0]);
     assert!(!run2.join("plots/policy_first.png").exists());
     assert!(!run2.join("plots/policy_last.svg").exists());
-    let text = summarize(&run2, &PaperReference::none("av-like")).unwrap();
+    let text = summarize(
+        &run2,
+        &PaperReference::none("av-like"),
+        &RunSettings::named("av-like"),
+    )
+    .unwrap();
     assert!(
         text.contains("Skipped: trial 0's `policy.csv` has no `row`/`col`"),
         "{text}"
@@ -763,14 +791,14 @@ fn policy_maps_of_absurd_grids_are_skipped_not_allocated() {
         fields[3] = row;
         fs::write(&path, text.replacen(&second, &fields.join(","), 1)).unwrap();
         aggregate(&run).unwrap();
-        let out = plot(&run).unwrap();
+        let out = plot(&run, &RunSettings::named("x")).unwrap();
         let why = format!(
             "trial 0's policy.csv spans a {rows} × 4 grid, more than a policy map draws (at most \
              2000 rows, 2000 columns and 1000000 cells)"
         );
         assert_eq!(out.skipped, [format!("policy_first, policy_last: {why}")]);
         assert!(!run.join("plots/policy_first.png").exists());
-        let text = summarize(&run, &PaperReference::none("x")).unwrap();
+        let text = summarize(&run, &PaperReference::none("x"), &RunSettings::named("x")).unwrap();
         assert!(
             text.contains(&format!("Skipped: {why}, so no policy map is drawn.")),
             "{text}"
@@ -789,7 +817,7 @@ fn a_stray_huge_trial_index_lists_a_capped_count_of_missing_trials() {
         assert_eq!(agg.missing.len(), cas_report::MAX_MISSING_LISTED);
         assert_eq!(agg.missing[0].index, 3);
         assert_eq!(agg.missing_count, index + 1 - 3);
-        let text = summarize(&run, &PaperReference::none("x")).unwrap();
+        let text = summarize(&run, &PaperReference::none("x"), &RunSettings::named("x")).unwrap();
         let more = index + 1 - 3 - cas_report::MAX_MISSING_LISTED as u64;
         assert!(
             text.contains(&format!("102 (no directory) and {more} more.")),
@@ -801,7 +829,7 @@ fn a_stray_huge_trial_index_lists_a_capped_count_of_missing_trials() {
 #[test]
 fn plot_needs_metrics() {
     let (_tmp, run) = synthetic_run(true);
-    let err = plot(&run).unwrap_err();
+    let err = plot(&run, &RunSettings::named("x")).unwrap_err();
     match err {
         ReportError::Io { path, .. } => assert_eq!(path, run.join("metrics/expected_cost.csv")),
         other => panic!("{other:?}"),
@@ -811,19 +839,39 @@ fn plot_needs_metrics() {
 #[test]
 fn summary_snapshot_campus_single() {
     let (_tmp, run) = synthetic_run(true);
-    let text = summarize(&run, &PaperReference::campus_single()).unwrap();
+    let settings = RunSettings {
+        experiment: "campus-single".into(),
+        brief: "κ₀ kappa.ron, gated (stationary, T 1), ε 0.05, seed 2020".into(),
+        settings: vec![
+            ("κ₀ file".into(), "`kappa.ron`".into()),
+            ("Human ε".into(), "0.05".into()),
+        ],
+        experiments_doc: Some("../../../docs/experiments.md".into()),
+        cost_by_start: false,
+    };
+    let text = summarize(&run, &PaperReference::campus_single(), &settings).unwrap();
     insta::assert_snapshot!("summary_campus_single", text);
 }
 
 #[test]
 fn summary_compares_with_the_other_papers_values() {
     let (_tmp, run) = synthetic_run(true);
-    let text = summarize(&run, &PaperReference::campus_random()).unwrap();
+    let text = summarize(
+        &run,
+        &PaperReference::campus_random(),
+        &RunSettings::named("campus-random"),
+    )
+    .unwrap();
     assert!(text.contains("≈95% at episode 150 (not reached in this run); ≈100% at episode 450 (not reached in this run)"), "{text}");
     assert!(text.contains("[paper: ≈375]"), "{text}");
     // No Table 1 brackets outside campus-single.
     assert!(!text.contains("[12.5]"), "{text}");
-    let text = summarize(&run, &PaperReference::av_passing()).unwrap();
+    let text = summarize(
+        &run,
+        &PaperReference::av_passing(),
+        &RunSettings::named("av-passing"),
+    )
+    .unwrap();
     assert!(
         text.contains("| all | 62.5 ± 7.2 | 3 | ≈90% (plateau) |"),
         "{text}"
@@ -906,7 +954,12 @@ fn long_run(n: u32) -> (tempfile::TempDir, PathBuf) {
 #[test]
 fn summary_shows_the_papers_checkpoints_that_exist() {
     let (_tmp, run) = long_run(160);
-    let text = summarize(&run, &PaperReference::campus_single()).unwrap();
+    let text = summarize(
+        &run,
+        &PaperReference::campus_single(),
+        &RunSettings::named("campus-single"),
+    )
+    .unwrap();
     for row in [
         "| 0 | 1 | 25.0 ± 0.0 [12.5] | 25.0 ± 0.0 [45.8] | 25.0 ± 0.0 [0.0] | 25.0 ± 0.0 [41.7] |",
         "| 25 | 1 | 25.0 ± 0.0 [25.0] | 25.0 ± 0.0 [12.5] | 25.0 ± 0.0 [50.0] | 25.0 ± 0.0 [12.5] |",
@@ -930,7 +983,12 @@ fn summary_shows_the_papers_checkpoints_that_exist() {
 
     // At exactly episode 150 the paper's value sits beside the last episode's.
     let (_tmp, run) = long_run(151);
-    let text = summarize(&run, &PaperReference::campus_single()).unwrap();
+    let text = summarize(
+        &run,
+        &PaperReference::campus_single(),
+        &RunSettings::named("campus-single"),
+    )
+    .unwrap();
     assert!(
         text.contains("| all | 75.0 ± 0.0 | 1 | ≈90% at episode 150 |"),
         "{text}"
@@ -944,7 +1002,34 @@ fn plot_rejects_non_finite_metrics() {
     aggregate(&run).unwrap();
     let path = run.join("metrics/expected_cost.csv");
     edit_line(&path, 3, "1,2.0,", "1,NaN,");
-    let (p, line, message) = row_error(plot(&run).unwrap_err());
+    let (p, line, message) = row_error(plot(&run, &RunSettings::named("x")).unwrap_err());
     assert_eq!((p, line), (path, Some(3)));
     assert_eq!(message, "a value is not finite");
+}
+
+#[test]
+fn a_start_redrawn_every_episode_gets_its_own_cost_curve_and_table() {
+    let (_tmp, run) = synthetic_run(true);
+    aggregate(&run).unwrap();
+    let settings = RunSettings {
+        cost_by_start: true,
+        ..RunSettings::named("av-like")
+    };
+    let out = plot(&run, &settings).unwrap();
+    let png = run.join("plots/expected_cost_by_start.png");
+    assert!(out.written.contains(&png), "{:?}", out.written);
+    assert_eq!(png_size(&fs::read(&png).unwrap()), (1000, 664));
+    let svg = read(&run.join("plots/expected_cost_by_start.svg"));
+    assert!(svg.contains("av-like: expected cost per start, by visit"));
+    assert!(svg.contains("mailroom"));
+    // Every episode starts at the mailroom: first visit episode 0, last episode 4.
+    let text = summarize(&run, &PaperReference::none("av-like"), &settings).unwrap();
+    assert!(
+        text.contains("| mailroom | 3 | 4.00 ± 1.00 | 8.00 ± 1.00 |"),
+        "{text}"
+    );
+    // Rebuilt without it, the stale figure goes.
+    plot(&run, &RunSettings::named("av-like")).unwrap();
+    assert!(!png.exists());
+    assert!(!run.join("plots/expected_cost_by_start.svg").exists());
 }
