@@ -622,9 +622,20 @@ fn grid_world_methods_agree_and_bounds_hold() {
 fn proper_random(n: usize, a: usize, b: usize, seed: u64) -> (SparseSsp, Vec<Solution>) {
     let model = RandomMdp::generate(n, a, b, seed);
     let m = SparseSsp::compile(&model).unwrap();
+    // Interval iteration certifies its bound, and with values near 1000 an absolute 1e-10
+    // (1e-13 relative) is below what f64 rounding of the bounds allows on some instances
+    // (`an_instance_interval_iteration_could_not_certify_at_1e_10`); 1e-7 is 1e-10 relative.
+    // The other methods' stopping rules prove nothing, so they keep the tight precision.
     let c = |me| SolverConfig {
         unreachable: Unreachable::Infinite,
-        ..cfg(me, 1e-10)
+        ..cfg(
+            me,
+            if me == Method::IntervalIteration {
+                1e-7
+            } else {
+                1e-10
+            },
+        )
     };
     let sols = Method::ALL
         .iter()
@@ -1202,5 +1213,24 @@ fn the_proven_bound_covers_the_rounding_of_the_sweeps() {
             // The model does expose rounding: the sums are off.
             assert!(err > 1e-12, "error {err:e}");
         }
+    }
+}
+
+#[test]
+fn an_instance_interval_iteration_could_not_certify_at_1e_10() {
+    let (m, sols) = proper_random(27, 2, 3, 16087171885952880440);
+    let exact = &sols[3].values;
+    for sol in &sols {
+        assert!(sol.precision_bound.is_finite(), "{}", sol.method);
+        for (x, y) in sol.values.iter().zip(exact) {
+            if y.is_finite() {
+                assert!(
+                    (x - y).abs() <= 1e-8 * y.max(1.0),
+                    "{}: {x} vs {y}",
+                    sol.method
+                );
+            }
+        }
+        assert!(residual(&m, &sol.values) <= 2.0 * sol.precision_bound + 1e-9);
     }
 }
