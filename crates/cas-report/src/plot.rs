@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -260,43 +261,21 @@ impl Figure for ExpectedCost<'_> {
             .iter()
             .map(|r| r.mean + r.stderr)
             .fold(f64::NEG_INFINITY, f64::max);
-        let mut chart = ChartBuilder::on(root)
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_range(last), padded(lo, hi))
-            .map_err(e2s)?;
-        chart
-            .configure_mesh()
-            .x_desc("episode")
-            .y_desc("expected cost")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .x_labels(x_labels(last))
-            .x_label_formatter(&episode_label)
-            .light_line_style(RGBColor(238, 238, 238))
-            .draw()
-            .map_err(e2s)?;
+        let mut chart = episode_chart(
+            root,
+            last,
+            padded(lo, hi),
+            50,
+            ("episode", "expected cost"),
+            false,
+        )?;
         let points: Vec<(f64, f64, f64)> = self
             .rows
             .iter()
             .map(|r| (f64::from(r.episode), r.mean, r.stderr))
             .collect();
-        chart
-            .draw_series(std::iter::once(Polygon::new(
-                band(&points),
-                BLUE.mix(0.25).filled(),
-            )))
-            .map_err(e2s)?;
         let label = format!("mean ± standard error over {}", self.trials);
-        chart
-            .draw_series(LineSeries::new(
-                points.iter().map(|&(x, m, _)| (x, m)),
-                BLUE.stroke_width(2),
-            ))
-            .map_err(e2s)?
-            .label(label)
-            .legend(band_mark!(BLUE));
+        draw_band_line(&mut chart, &points, BLUE, 0.25, Some(label))?;
         if points.len() == 1 {
             chart
                 .draw_series(
@@ -306,15 +285,7 @@ impl Figure for ExpectedCost<'_> {
                 )
                 .map_err(e2s)?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 18))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(e2s)?;
-        Ok(())
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
 }
 
@@ -380,40 +351,21 @@ impl Figure for CostByStart {
         let hi = points()
             .map(|p| p.1 + p.2)
             .fold(f64::NEG_INFINITY, f64::max);
-        let mut chart = ChartBuilder::on(root)
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_range(last), padded(lo, hi))
-            .map_err(e2s)?;
-        chart
-            .configure_mesh()
-            .x_desc("episodes from this start so far (k-th episode there)")
-            .y_desc("expected cost")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .x_labels(x_labels(last))
-            .x_label_formatter(&episode_label)
-            .light_line_style(RGBColor(238, 238, 238))
-            .draw()
-            .map_err(e2s)?;
+        let mut chart = episode_chart(
+            root,
+            last,
+            padded(lo, hi),
+            50,
+            (
+                "episodes from this start so far (k-th episode there)",
+                "expected cost",
+            ),
+            false,
+        )?;
         const COLOURS: [RGBColor; 8] = [BLUE, ORANGE, GREEN, VERMILLION, SKY, PURPLE, YELLOW, GREY];
         for (i, (start, pts)) in self.series.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    band(pts),
-                    colour.mix(0.2).filled(),
-                )))
-                .map_err(e2s)?;
-            chart
-                .draw_series(LineSeries::new(
-                    pts.iter().map(|&(x, m, _)| (x, m)),
-                    colour.stroke_width(2),
-                ))
-                .map_err(e2s)?
-                .label(start.clone())
-                .legend(band_mark!(colour));
+            draw_band_line(&mut chart, pts, colour, 0.2, Some(start.clone()))?;
         }
         legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
@@ -439,6 +391,66 @@ fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
         .map_err(e2s)
 }
 
+/// The axes every episode chart shares: episodes on x (up to `last`), `y` on y, the workspace's
+/// fonts and grid, with the axis descriptions `x_desc` and `y_desc`; `whole_y` labels y with
+/// whole numbers. `x_area` is the height of the x label area.
+fn episode_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    last: u32,
+    y: std::ops::Range<f64>,
+    x_area: u32,
+    (x_desc, y_desc): (&str, &str),
+    whole_y: bool,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(15)
+        .x_label_area_size(x_area)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x_range(last), y)
+        .map_err(e2s)?;
+    let whole = |y: &f64| format!("{y:.0}");
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .x_labels(x_labels(last))
+        .x_label_formatter(&episode_label)
+        .light_line_style(RGBColor(238, 238, 238));
+    if whole_y {
+        mesh.y_label_formatter(&whole);
+    }
+    mesh.draw().map_err(e2s)?;
+    Ok(chart)
+}
+
+/// One series with its standard-error band: the band filled in `colour` at `alpha`, the mean
+/// as a 2-pixel line labelled `label` in the legend (unlabelled when `None`).
+fn draw_band_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: &[(f64, f64, f64)],
+    colour: RGBColor,
+    alpha: f64,
+    label: Option<String>,
+) -> Result<(), String> {
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            band(points),
+            colour.mix(alpha).filled(),
+        )))
+        .map_err(e2s)?;
+    let line = chart
+        .draw_series(LineSeries::new(
+            points.iter().map(|&(x, m, _)| (x, m)),
+            colour.stroke_width(2),
+        ))
+        .map_err(e2s)?;
+    if let Some(label) = label {
+        line.label(label).legend(band_mark!(colour));
+    }
+    Ok(())
+}
+
 impl Figure for LevelOptimality<'_> {
     fn size(&self) -> (u32, u32) {
         (1000, 560 + 340 + Header::HEIGHT)
@@ -452,24 +464,14 @@ impl Figure for LevelOptimality<'_> {
         let last = m.cumulative_signals.last().map_or(0, |r| r.episode);
 
         // Top panel: level-optimality per subset.
-        let mut chart = ChartBuilder::on(&top)
-            .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_range(last), 0.0..105.0)
-            .map_err(e2s)?;
-        chart
-            .configure_mesh()
-            .x_desc("episode")
-            .y_desc("level-optimal states (%)")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .x_labels(x_labels(last))
-            .x_label_formatter(&episode_label)
-            .light_line_style(RGBColor(238, 238, 238))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .draw()
-            .map_err(e2s)?;
+        let mut chart = episode_chart(
+            &top,
+            last,
+            0.0..105.0,
+            40,
+            ("episode", "level-optimal states (%)"),
+            true,
+        )?;
         for (subset, colour, name) in [
             (Subset::All, BLUE, "all states"),
             (Subset::Visited, ORANGE, "visited states"),
@@ -520,24 +522,14 @@ impl Figure for LevelOptimality<'_> {
             .fold(0.0, f64::max)
             .max(1.0)
             * 1.05;
-        let mut chart = ChartBuilder::on(&bottom)
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_range(last), 0.0..hi)
-            .map_err(e2s)?;
-        chart
-            .configure_mesh()
-            .x_desc("episode")
-            .y_desc("cumulative signals")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .x_labels(x_labels(last))
-            .x_label_formatter(&episode_label)
-            .light_line_style(RGBColor(238, 238, 238))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .draw()
-            .map_err(e2s)?;
+        let mut chart = episode_chart(
+            &bottom,
+            last,
+            0.0..hi,
+            50,
+            ("episode", "cumulative signals"),
+            true,
+        )?;
         for (rows, colour, name) in [
             (
                 &m.cumulative_signals_all,
@@ -554,20 +546,7 @@ impl Figure for LevelOptimality<'_> {
                 .iter()
                 .map(|r| (f64::from(r.episode), r.mean, r.stderr))
                 .collect();
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    band(&points),
-                    colour.mix(0.2).filled(),
-                )))
-                .map_err(e2s)?;
-            chart
-                .draw_series(LineSeries::new(
-                    points.iter().map(|&(x, m, _)| (x, m)),
-                    colour.stroke_width(2),
-                ))
-                .map_err(e2s)?
-                .label(name)
-                .legend(band_mark!(colour));
+            draw_band_line(&mut chart, &points, colour, 0.2, Some(name.to_string()))?;
         }
         legend(&mut chart, SeriesLabelPosition::LowerRight)
     }
