@@ -5,49 +5,16 @@
 //! plan acts at it in.
 //!
 //! `cargo run --release -p cas-experiment --example diagnose -- SPEC [EPISODES] [SEED] [trial=K] [all]`
-//! (SPEC: a bundled name or a spec file). With `trial=K` the learner, the simulated human and
-//! the task draws use trial K's streams of a run with base seed SEED, so the listing is that
-//! trial's (the runner's `TrialSeeds`); without it, streams of their own. `all`: every CAS
-//! state with a plan action, not only the reachable ones.
+//! (SPEC: a bundled name or a spec file). The learner, the simulated human and the task draws
+//! use trial K's streams (default 0) of a run with base seed SEED (the runner's `TrialSeeds`),
+//! so the listing is that trial's. `all`: every CAS state with a plan action, not only the
+//! reachable ones.
 
+use cas_agent::Agent;
 use cas_agent::metrics::{Competence, reachable_under};
-use cas_agent::{Agent, AgentConfig, World};
-use cas_compose::{Cas, CasParts};
+use cas_compose::Cas;
 use cas_domain::StateId;
-use cas_experiment::LoadedSpec;
-use cas_feedback::{Human, HumanTruth, Signal};
-use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
-
-struct Sim {
-    truth: HumanTruth,
-    rng: ChaCha8Rng,
-}
-
-impl Human for Sim {
-    fn feedback(
-        &mut self,
-        s: StateId,
-        a: cas_domain::ActionId,
-        l: cas_autonomy::Level,
-        _: f64,
-    ) -> Signal {
-        let d = self.rng.random::<f64>();
-        self.truth.feedback(s, a, l, d)
-    }
-    fn permit(&mut self, s: StateId, a: cas_domain::ActionId, l: cas_autonomy::Level) -> bool {
-        self.truth.permit(s, a, l)
-    }
-    fn withdraw(
-        &mut self,
-        s: StateId,
-        a: cas_domain::ActionId,
-        l: cas_autonomy::Level,
-        sig: Signal,
-    ) -> bool {
-        self.truth.withdraw(s, a, l, sig)
-    }
-}
+use cas_experiment::{LoadedSpec, SimulatedHuman, TrialSeeds};
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
@@ -60,12 +27,11 @@ fn main() -> anyhow::Result<()> {
         .map_or(Ok(loaded.spec.episodes), |a| a.parse())?;
     let seed: u64 = args.next().map_or(Ok(loaded.spec.seed), |a| a.parse())?;
     // `all`: every CAS state with a plan action, not only the reachable ones; `trial=K`: the
-    // streams of trial K of a run with this seed (the same learner as that trial's, for a
-    // spec with a fixed task).
-    let (mut every, mut trial) = (false, None);
+    // streams of trial K of a run with this seed (that trial's learner).
+    let (mut every, mut trial) = (false, 0);
     for arg in args {
         match arg.strip_prefix("trial=") {
-            Some(k) => trial = Some(k.parse::<u32>()?),
+            Some(k) => trial = k.parse::<u32>()?,
             None if arg == "all" => every = true,
             None => anyhow::bail!("unknown argument {arg:?} (expected `all` or `trial=K`)"),
         }
@@ -73,48 +39,14 @@ fn main() -> anyhow::Result<()> {
     let bundle = loaded.load_domain()?;
     let dm = bundle.base_model();
     let levels = bundle.levels();
-    let config = AgentConfig {
-        exploration: loaded.spec.exploration.exploration(),
-        max_steps: loaded.spec.max_steps,
-        solver: loaded.spec.solver.config(),
-    };
+    let config = cas_experiment::agent_config(&loaded.spec);
     let mut agent = Agent::new(bundle.kappa0(dm), bundle.estimator(dm)?, config.clone())
         .with_classes(bundle.kappa.classes(dm))?;
-    let world = World {
-        domain: dm,
-        levels,
-        autonomy_cost: &bundle.levels.autonomy_cost,
-        human_cost: &bundle.feedback.human_cost,
-        human_transition: &bundle.feedback.human_transition,
-        cas_config: &bundle.cas,
-    };
-    let stream = |k: u64| {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        rng.set_stream(k);
-        rng
-    };
-    let (mut human, mut rng) = match trial {
-        Some(k) => {
-            let seeds = cas_experiment::TrialSeeds::of(seed, k);
-            (
-                Sim {
-                    truth: bundle.truth.clone(),
-                    rng: stream(seeds.human_stream),
-                },
-                stream(seeds.agent_stream),
-            )
-        }
-        None => (
-            Sim {
-                truth: bundle.truth.clone(),
-                rng: ChaCha8Rng::seed_from_u64(seed ^ 0x5eed),
-            },
-            ChaCha8Rng::seed_from_u64(seed),
-        ),
-    };
-    let mut task_rng = stream(trial.map_or(u64::MAX, |k| {
-        cas_experiment::TrialSeeds::of(seed, k).task_stream
-    }));
+    // Trial K's streams, as the runner makes them.
+    let seeds = TrialSeeds::of(seed, trial);
+    let mut human = SimulatedHuman::new(bundle.truth.clone(), seeds.rng(seeds.human_stream));
+    let mut rng = seeds.rng(seeds.agent_stream);
+    let mut task_rng = seeds.rng(seeds.task_stream);
     let mut log = None;
     let mut task_model = None;
     for _ in 0..episodes {
@@ -123,25 +55,18 @@ fn main() -> anyhow::Result<()> {
             .domain
             .draw_task(&loaded.spec.task, &mut task_rng)
             .map_err(anyhow::Error::msg)?;
-        task_model = Some(
+        let model = task_model.insert(
             bundle
                 .domain
                 .task_model(&task)
                 .map_err(anyhow::Error::msg)?,
         );
-        let episode_world = World {
-            domain: task_model.as_ref().unwrap_or(dm),
-            ..world
-        };
-        log = Some(agent.run_episode(&episode_world, &mut human, &mut rng)?);
+        log = Some(agent.run_episode(&bundle.world(model), &mut human, &mut rng)?);
     }
     let log = log.ok_or_else(|| anyhow::anyhow!("no episode"))?;
     // χ and the listing are for the last episode's task.
     let dm = task_model.as_ref().unwrap_or(dm);
-    let world = World {
-        domain: dm,
-        ..world
-    };
+    let world = bundle.world(dm);
     let chi =
         Competence::compute_under(&world, &bundle.truth, Some(&log.plan.kappa), &config.solver)?;
     let mut reachable = reachable_under(&log.plan, &world);
@@ -153,18 +78,8 @@ fn main() -> anyhow::Result<()> {
     })?;
     let lambda_h = bundle.truth.profile(dm, levels)?;
     let kappa_h = bundle.truth.kappa_profile(dm, levels)?;
-    let parts = |kappa, feedback| CasParts {
-        domain: dm,
-        levels,
-        kappa,
-        autonomy_cost: &bundle.levels.autonomy_cost,
-        feedback,
-        human_cost: &bundle.feedback.human_cost,
-        human_transition: &bundle.feedback.human_transition,
-        config: &bundle.cas,
-    };
-    let agent_cas = Cas::new(parts(agent.kappa(), &lambda))?;
-    let truth_cas = Cas::new(parts(&kappa_h, &lambda_h))?;
+    let agent_cas = Cas::new(bundle.cas_parts(dm, agent.kappa(), &lambda))?;
+    let truth_cas = Cas::new(bundle.cas_parts(dm, &kappa_h, &lambda_h))?;
     let n_levels = levels.len();
     let (mut n, mut bad) = (0, 0);
     // The states whose χ holds the top level, and how many of them the plan acts at it in.

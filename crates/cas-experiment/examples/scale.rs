@@ -10,7 +10,7 @@
 
 use std::time::Instant;
 
-use cas_compose::{Cas, CasParts};
+use cas_compose::Cas;
 use cas_experiment::DomainBundle;
 use cas_feedback::FeedbackProfile;
 use cas_solver::{Method, SolveCache, SolverConfig, SparseSsp, WarmStart, solve_cached};
@@ -34,16 +34,7 @@ fn main() -> anyhow::Result<()> {
     // Two λ that differ everywhere, so refill and the warm solve see a real change.
     let lambda_a = FeedbackProfile::uniform(dm, l);
     let lambda_b = FeedbackProfile::from_fn(dm, l, |_, _, _| 0.6)?;
-    let parts = |feedback| CasParts {
-        domain: dm,
-        levels: l,
-        kappa: &kappa,
-        autonomy_cost: &bundle.levels.autonomy_cost,
-        feedback,
-        human_cost: &bundle.feedback.human_cost,
-        human_transition: &bundle.feedback.human_transition,
-        config: &bundle.cas,
-    };
+    let parts = |feedback| bundle.cas_parts(dm, &kappa, feedback);
     let solver = SolverConfig::new(Method::IntervalIteration, 1e-6);
 
     let (mut compose, mut compile, mut refill, mut cold, mut warm) =

@@ -318,6 +318,39 @@ impl DomainBundle {
         self.domain.base_model()
     }
 
+    /// The world an agent acts in for the task model `dm` (the base model or a task's): `dm`
+    /// with this directory's levels, μ, ρ, τ and CAS weights.
+    pub fn world<'a>(&'a self, dm: &'a DomainModel) -> cas_agent::World<'a> {
+        cas_agent::World {
+            domain: dm,
+            levels: self.levels(),
+            autonomy_cost: &self.levels.autonomy_cost,
+            human_cost: &self.feedback.human_cost,
+            human_transition: &self.feedback.human_transition,
+            cas_config: &self.cas,
+        }
+    }
+
+    /// The parts of the CAS of `dm` under `kappa` and `feedback`, everything else from this
+    /// directory.
+    pub fn cas_parts<'a>(
+        &'a self,
+        dm: &'a DomainModel,
+        kappa: &'a AutonomyProfile,
+        feedback: &'a cas_feedback::FeedbackProfile,
+    ) -> cas_compose::CasParts<'a> {
+        cas_compose::CasParts {
+            domain: dm,
+            levels: self.levels(),
+            kappa,
+            autonomy_cost: &self.levels.autonomy_cost,
+            feedback,
+            human_cost: &self.feedback.human_cost,
+            human_transition: &self.feedback.human_transition,
+            config: &self.cas,
+        }
+    }
+
     /// The domain as its concrete type `T` (`cas_campus::Campus`, `cas_av::AvPassing`, or a
     /// downstream kind's), `None` if it is another.
     pub fn domain_as<T: 'static>(&self) -> Option<&T> {

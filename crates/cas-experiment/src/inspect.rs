@@ -4,7 +4,7 @@ use std::fmt::{self, Write as _};
 use std::time::Instant;
 
 use cas_autonomy::AutonomyProfile;
-use cas_compose::{Cas, CasParts, CasSizes};
+use cas_compose::{Cas, CasSizes};
 use cas_feedback::FeedbackProfile;
 use cas_solver::{SolverConfig, SparseSsp, solve};
 use cas_ssp::Ssp;
@@ -70,16 +70,11 @@ fn profiles(bundle: &DomainBundle, lambda: Lambda) -> Result<Profiles, ComposeSo
 }
 
 fn compose<'a>(bundle: &'a DomainBundle, p: &'a Profiles) -> Result<Cas<'a>, ComposeSolveError> {
-    Ok(Cas::new(CasParts {
-        domain: bundle.base_model(),
-        levels: bundle.levels(),
-        kappa: &p.kappa,
-        autonomy_cost: &bundle.levels.autonomy_cost,
-        feedback: &p.feedback,
-        human_cost: &bundle.feedback.human_cost,
-        human_transition: &bundle.feedback.human_transition,
-        config: &bundle.cas,
-    })?)
+    Ok(Cas::new(bundle.cas_parts(
+        bundle.base_model(),
+        &p.kappa,
+        &p.feedback,
+    ))?)
 }
 
 /// What `cas inspect` prints.

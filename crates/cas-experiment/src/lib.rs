@@ -33,8 +33,8 @@ pub use domain::{DomainKind, Picture, Task, TaskChoice, TaskDomain, TaskSpec};
 pub use inspect::{Inspection, Lambda, SolveReport, inspect, solve_domain};
 pub use progress::ProgressMode;
 pub use run::{
-    RunError, RunMode, RunOptions, RunStatus, RunSummary, SolveMs, SolveTimings, TrialRows,
-    TrialSeeds, TrialSink, level_table, plan, run,
+    RunError, RunMode, RunOptions, RunStatus, RunSummary, SimulatedHuman, SolveMs, SolveTimings,
+    TrialRows, TrialSeeds, TrialSink, agent_config, level_table, plan, run,
 };
 pub use rundir::{GitInfo, Provenance};
 pub use settings::run_settings;

@@ -42,6 +42,7 @@ use self::prepare::prepare_run;
 pub use self::rows::{TrialRows, TrialSink};
 pub use self::seeds::{AGENT_STREAM, HUMAN_STREAM, STREAMS_PER_TRIAL, TASK_STREAM, TrialSeeds};
 pub use self::timings::{SolveMs, SolveTimings};
+pub use self::trial::{SimulatedHuman, agent_config};
 use self::trial::{TrialContext, TrialOutcome, run_trial};
 use crate::progress::Progress;
 use crate::rundir;

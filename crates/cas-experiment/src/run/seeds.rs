@@ -40,7 +40,8 @@ impl TrialSeeds {
         }
     }
 
-    pub(super) fn rng(&self, stream: u64) -> ChaCha8Rng {
+    /// The random stream `stream` of the base seed (one of this trial's `*_stream` fields).
+    pub fn rng(&self, stream: u64) -> ChaCha8Rng {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         rng.set_stream(stream);
         rng

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use cas_agent::{Agent, AgentConfig, FeedbackLog, SolveTimes, World, warm_start};
+use cas_agent::{Agent, AgentConfig, FeedbackLog, SolveTimes, warm_start};
 use cas_autonomy::Level;
 use cas_domain::{ActionId, DomainModel, StateId};
 use cas_feedback::{Human, HumanTruth};
@@ -22,9 +22,17 @@ use crate::spec::{CompetenceSpec, ExperimentSpec};
 /// The simulated human: the truth of `human.ron`, answering with its own random stream (the
 /// draw the agent passes is ignored, so the human's noise does not depend on how many draws
 /// the agent makes).
-pub(super) struct SimulatedHuman {
-    pub(super) truth: HumanTruth,
-    pub(super) rng: ChaCha8Rng,
+pub struct SimulatedHuman {
+    truth: HumanTruth,
+    rng: ChaCha8Rng,
+}
+
+impl SimulatedHuman {
+    /// The human of `truth`, drawing its noise from `rng` (a trial's
+    /// [`TrialSeeds::human_stream`](super::TrialSeeds::human_stream)).
+    pub fn new(truth: HumanTruth, rng: ChaCha8Rng) -> SimulatedHuman {
+        SimulatedHuman { truth, rng }
+    }
 }
 
 impl Human for SimulatedHuman {
@@ -82,8 +90,8 @@ pub(super) struct TrialOutcome {
     pub(super) signals: u64,
 }
 
-/// The agent's configuration from the spec.
-pub(crate) fn agent_config(spec: &ExperimentSpec) -> AgentConfig {
+/// The agent's configuration from the spec: its exploration rule, step cap and solver.
+pub fn agent_config(spec: &ExperimentSpec) -> AgentConfig {
     let exploration = spec.exploration.exploration();
     AgentConfig {
         exploration,
@@ -125,10 +133,7 @@ pub(super) fn run_trial(
         .map_err(|e| task_err(0, e.to_string()))?;
     let mut agent_rng = seeds.rng(seeds.agent_stream);
     let mut task_rng = seeds.rng(seeds.task_stream);
-    let mut human = SimulatedHuman {
-        truth: bundle.truth.clone(),
-        rng: seeds.rng(seeds.human_stream),
-    };
+    let mut human = SimulatedHuman::new(bundle.truth.clone(), seeds.rng(seeds.human_stream));
     let mut judge = Judge::new(trial, n_levels, ctx.obstacles.clone());
     let mut policy: Vec<PolicyRow> = Vec::new();
     let mut model: Option<((usize, usize), DomainModel)> = None;
@@ -148,14 +153,7 @@ pub(super) fn run_trial(
             model = Some((task.key, dm));
         }
         let dm = &model.as_ref().expect("set above").1;
-        let world = World {
-            domain: dm,
-            levels,
-            autonomy_cost: &bundle.levels.autonomy_cost,
-            human_cost: &bundle.feedback.human_cost,
-            human_transition: &bundle.feedback.human_transition,
-            cas_config: &bundle.cas,
-        };
+        let world = bundle.world(dm);
         let te = Instant::now();
         let log = agent
             .run_episode(&world, &mut human, &mut agent_rng)
@@ -211,22 +209,12 @@ mod tests {
     fn verdict_fractions_equal_level_optimality() {
         let bundle = DomainBundle::bundled_campus().unwrap();
         let dm = bundle.base_model();
-        let world = World {
-            domain: dm,
-            levels: bundle.levels(),
-            autonomy_cost: &bundle.levels.autonomy_cost,
-            human_cost: &bundle.feedback.human_cost,
-            human_transition: &bundle.feedback.human_transition,
-            cas_config: &bundle.cas,
-        };
+        let world = bundle.world(dm);
         let spec = LoadedSpec::resolve("campus-single").unwrap().spec;
         let cfg = agent_config(&spec);
         let chi = Competence::compute(&world, &bundle.truth, &cfg.solver).unwrap();
         let mut agent = Agent::new(bundle.kappa0(dm), bundle.estimator(dm).unwrap(), cfg);
-        let mut human = SimulatedHuman {
-            truth: bundle.truth.clone(),
-            rng: TrialSeeds::of(3, 0).rng(1),
-        };
+        let mut human = SimulatedHuman::new(bundle.truth.clone(), TrialSeeds::of(3, 0).rng(1));
         let log = agent
             .run_episode(&world, &mut human, &mut TrialSeeds::of(3, 0).rng(0))
             .unwrap();
