@@ -767,33 +767,93 @@ fn agents_logs_and_metrics_can_cross_threads() {
     share::<AgentError>();
 }
 
-/// The verified level at the door after `disapprovals` ⊖ (and nothing else), with the values
-/// of the CAS composed with that λ̂: (fixture, agent, CAS parts, execution, s̄).
-fn door_after_disapprovals(
-    disapprovals: usize,
-) -> (Fixture, Agent, AutonomyProfile, FeedbackProfile, Execution) {
-    let f = door_with_tau(OverrideEffect::HumanTakesOver);
-    let mut estimator = f.estimator();
-    let (door, open, verified) = (f.state("door"), f.action("open"), f.level("verified"));
-    for _ in 0..disapprovals {
-        estimator
-            .observe(&f.dm, door, open, verified, Signal::Disapprove)
-            .unwrap();
+/// The door after `disapprovals` ⊖ at verified (and nothing else): the agent, κ = {none,
+/// verified} at the door, λ̂ and the values of the CAS composed with them.
+struct DoorBelief {
+    f: Fixture,
+    agent: Agent,
+    kappa: AutonomyProfile,
+    lambda: FeedbackProfile,
+    exec: Execution,
+}
+
+impl DoorBelief {
+    fn after_disapprovals(disapprovals: usize) -> DoorBelief {
+        let f = door_with_tau(OverrideEffect::HumanTakesOver);
+        let mut estimator = f.estimator();
+        let (door, open, verified) = (f.state("door"), f.action("open"), f.level("verified"));
+        for _ in 0..disapprovals {
+            estimator
+                .observe(&f.dm, door, open, verified, Signal::Disapprove)
+                .unwrap();
+        }
+        estimator.fit();
+        let kappa = f.kappa0(&["none", "verified"]);
+        let lambda = estimator.profile(&f.dm);
+        let agent = Agent::new(kappa.clone(), estimator, config(Exploration::Off));
+        let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
+        let model = cas_solver::SparseSsp::compile(&cas).unwrap();
+        let sol = cas_solver::solve(&model, &solver()).unwrap();
+        let exec = Execution {
+            values: sol.values,
+            policy: sol.policy,
+            forbidden: BTreeSet::new(),
+            refused: BTreeSet::new(),
+        };
+        DoorBelief {
+            f,
+            agent,
+            kappa,
+            lambda,
+            exec,
+        }
     }
-    estimator.fit();
-    let kappa = f.kappa0(&["none", "verified"]);
-    let lambda = estimator.profile(&f.dm);
-    let agent = Agent::new(kappa.clone(), estimator, config(Exploration::Off));
-    let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
-    let model = cas_solver::SparseSsp::compile(&cas).unwrap();
-    let sol = cas_solver::solve(&model, &solver()).unwrap();
-    let exec = Execution {
-        values: sol.values,
-        policy: sol.policy,
-        forbidden: BTreeSet::new(),
-        refused: BTreeSet::new(),
-    };
-    (f, agent, kappa, lambda, exec)
+
+    fn cas(&self) -> Cas<'_> {
+        compose(&self.f.world(), &self.kappa, &self.lambda, "test").unwrap()
+    }
+
+    /// At the door, having come in unsupervised.
+    fn s_bar(&self) -> StateId {
+        let f = &self.f;
+        self.cas()
+            .index()
+            .state(f.state("door"), f.level("unsupervised"))
+    }
+
+    /// Q(s̄, (open, level)) at λ(proceed) = `p` (`None`: at λ̂).
+    fn q(&self, level: &str, p: Option<f64>) -> f64 {
+        let (cas, f) = (self.cas(), &self.f);
+        let (s_bar, open, l) = (self.s_bar(), f.action("open"), f.level(level));
+        match p {
+            Some(p) => cas.q_value_with_proceed(&self.exec.values, s_bar, open, l, p),
+            None => cas.q_value(&self.exec.values, s_bar, open, l),
+        }
+        .unwrap()
+    }
+
+    /// The share of `draws` steps (seed `seed`) at which verified is a candidate under `scope`.
+    fn verified_share(&self, scope: GatedScope, draws: usize, seed: u64) -> f64 {
+        let (cas, f) = (self.cas(), &self.f);
+        let (door, open) = (f.state("door"), f.action("open"));
+        let allowed = self.kappa.allowed(door, open);
+        let mut r = rng(seed);
+        let kept = (0..draws)
+            .filter(|_| {
+                self.agent.informative(
+                    &cas,
+                    &self.exec,
+                    &mut r,
+                    scope,
+                    self.s_bar(),
+                    open,
+                    f.level("verified"),
+                    allowed,
+                )
+            })
+            .count();
+        kept as f64 / draws as f64
+    }
 }
 
 #[test]
@@ -803,79 +863,37 @@ fn a_tried_level_stays_a_candidate_with_its_belief_probability_of_being_best() {
     // ⊕ (p̂ → 2/(k + 3)) cannot make it the best: the one-signal test has stopped, while the
     // belief still gives "verified is best" the probability P(p > p*) = (1 − p*)^(k + 1), and
     // the Stationary rule keeps it a candidate that often.
-    let setup = |k: usize| {
-        let (f, agent, kappa, lambda, exec) = door_after_disapprovals(k);
-        let (door, open, verified) = (f.state("door"), f.action("open"), f.level("verified"));
-        let index = compose(&f.world(), &kappa, &lambda, "test")
-            .unwrap()
-            .index();
-        let s_bar = index.state(door, f.level("unsupervised"));
-        (f, agent, kappa, lambda, exec, door, open, verified, s_bar)
-    };
     let stops = |k: usize| {
-        let (f, agent, kappa, lambda, exec, door, open, verified, s_bar) = setup(k);
-        let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
-        let allowed = kappa.allowed(door, open);
-        let q_none = cas
-            .q_value(&exec.values, s_bar, open, f.level("none"))
-            .unwrap();
-        let q_verified = cas.q_value(&exec.values, s_bar, open, verified).unwrap();
-        let one_signal = agent.informative(
-            &cas,
-            &exec,
-            &mut rng(0),
-            GatedScope::OneSignal,
-            s_bar,
-            open,
-            verified,
-            allowed,
-        );
-        q_verified > q_none && !one_signal
+        let d = DoorBelief::after_disapprovals(k);
+        d.q("verified", None) > d.q("none", None)
+            && d.verified_share(GatedScope::OneSignal, 1, 0) == 0.0
     };
     let k = (1..40)
         .find(|&k| stops(k))
         .expect("the one-signal test stops");
-    let (f, agent, kappa, lambda, exec, door, open, verified, s_bar) = setup(k);
-    let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
-    let q_none = cas
-        .q_value(&exec.values, s_bar, open, f.level("none"))
-        .unwrap();
-    let q_verified = |p: f64| {
-        cas.q_value_with_proceed(&exec.values, s_bar, open, verified, p)
-            .unwrap()
-    };
-    let p_hat = agent
+    let d = DoorBelief::after_disapprovals(k);
+    let f = &d.f;
+    let (door, open, verified) = (f.state("door"), f.action("open"), f.level("verified"));
+    let q_none = d.q("none", None);
+    let p_hat = d
+        .agent
         .estimator()
         .predict(&f.dm, door, open, verified)
         .proceed();
     assert!((p_hat - 1.0 / (k as f64 + 2.0)).abs() < 1e-12, "{p_hat}");
-    assert!(q_verified(p_hat) > q_none, "verified looks worse now");
     assert!(
-        q_verified(1.0) < q_none,
+        d.q("verified", Some(p_hat)) > q_none,
+        "verified looks worse now"
+    );
+    assert!(
+        d.q("verified", Some(1.0)) < q_none,
         "a λ exists under which it is the best"
     );
     // p*: Q is affine in p.
-    let (q0, q1) = (q_verified(0.0), q_verified(1.0));
+    let (q0, q1) = (d.q("verified", Some(0.0)), d.q("verified", Some(1.0)));
     let p_star = (q0 - q_none) / (q0 - q1);
-    let allowed = kappa.allowed(door, open);
-    let mut r = rng(7);
-    let draws = 20_000;
-    let kept = (0..draws)
-        .filter(|_| {
-            agent.informative(
-                &cas,
-                &exec,
-                &mut r,
-                GatedScope::Stationary,
-                s_bar,
-                open,
-                verified,
-                allowed,
-            )
-        })
-        .count();
+    let got = d.verified_share(GatedScope::Stationary, 20_000, 7);
     let want = (1.0 - p_star).powi(k as i32 + 1);
-    let got = kept as f64 / draws as f64;
     // The binomial standard error at 20 000 draws is below 0.004.
     assert!(want > 0.05, "k = {k}, p* = {p_star}");
     assert!(
@@ -890,27 +908,11 @@ fn the_belief_probability_of_a_level_falls_as_its_evidence_grows() {
     // the share of steps where it stays a candidate falls towards 0 (exploration terminates
     // because λ̂ converged).
     let share = |disapprovals: usize| {
-        let (f, agent, kappa, lambda, exec) = door_after_disapprovals(disapprovals);
-        let cas = compose(&f.world(), &kappa, &lambda, "test").unwrap();
-        let (door, open) = (f.state("door"), f.action("open"));
-        let s_bar = cas.index().state(door, f.level("unsupervised"));
-        let allowed = kappa.allowed(door, open);
-        let mut r = rng(11);
-        let kept = (0..4000)
-            .filter(|_| {
-                agent.informative(
-                    &cas,
-                    &exec,
-                    &mut r,
-                    GatedScope::Stationary,
-                    s_bar,
-                    open,
-                    f.level("verified"),
-                    allowed,
-                )
-            })
-            .count();
-        kept as f64 / 4000.0
+        DoorBelief::after_disapprovals(disapprovals).verified_share(
+            GatedScope::Stationary,
+            4000,
+            11,
+        )
     };
     let shares: Vec<f64> = [3, 8, 20, 60].into_iter().map(share).collect();
     assert!(shares.windows(2).all(|w| w[1] <= w[0]), "{shares:?}");

@@ -315,6 +315,19 @@ fn warm_hints_change_the_work_not_the_answer() {
     }
 }
 
+/// Solves `m` with `c` on one thread and on two, and asserts the results are bit-identical.
+fn same_bits_on_one_and_two_threads(m: &SparseSsp, c: &SolverConfig) {
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let x = pool(1).install(|| crate::solve(m, c)).unwrap();
+    let y = pool(2).install(|| crate::solve(m, c)).unwrap();
+    same_bits(&x, &y);
+}
+
 fn same_bits(x: &Solution, y: &Solution) {
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&x.values), bits(&y.values));
@@ -371,12 +384,7 @@ proptest! {
         let model = RandomMdp::generate(n, a, b, seed);
         let start = StateId::new(s0.index(model.n_states()));
         let m = SparseSsp::compile(&StartAt { model, initial: start }).unwrap();
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        let c = cfg(Envelope::Greedy, 1e-7);
-        let x = one.install(|| crate::solve(&m, &c)).unwrap();
-        let y = two.install(|| crate::solve(&m, &c)).unwrap();
-        same_bits(&x, &y);
+        same_bits_on_one_and_two_threads(&m, &cfg(Envelope::Greedy, 1e-7));
     }
 }
 
@@ -388,22 +396,12 @@ fn a_larger_grid_is_bit_identical_for_one_and_two_threads() {
         model: grid,
     };
     let m = SparseSsp::compile(&near).unwrap();
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let two = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
     // Several Gauss–Seidel blocks, so the envelope solves do run in parallel.
     let c = SolverConfig {
         gauss_seidel_blocks: 4,
         ..cfg(Envelope::Greedy, 1e-8)
     };
-    let x = one.install(|| crate::solve(&m, &c)).unwrap();
-    let y = two.install(|| crate::solve(&m, &c)).unwrap();
-    same_bits(&x, &y);
+    same_bits_on_one_and_two_threads(&m, &c);
 }
 
 /// Two generated instances on which the property tests above once failed at absolute
@@ -417,7 +415,8 @@ fn tight_random_instances_that_once_failed() {
         (41, 1, 4, 14199488546929767885, 1784223130810),
     ] {
         let model = RandomMdp::generate(n, a, b, seed);
-        let start = StateId::new(s0 % model.n_states());
+        // proptest's `Index::index`: a fixed-point multiply, not a remainder.
+        let start = StateId::new(((model.n_states() as u128 * s0 as u128) >> 64) as usize);
         let m = SparseSsp::compile(&StartAt {
             model,
             initial: start,
@@ -426,18 +425,6 @@ fn tight_random_instances_that_once_failed() {
         let (lao, full) = check_against_full(&m, 1e-7);
         let (x, y) = (lao.values[start.index()], full.values[start.index()]);
         assert!((x - y).abs() <= 1e-8 * y.max(1.0), "{x} vs {y}");
-        let c = cfg(Envelope::Greedy, 1e-7);
-        let one = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let two = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        same_bits(
-            &one.install(|| crate::solve(&m, &c)).unwrap(),
-            &two.install(|| crate::solve(&m, &c)).unwrap(),
-        );
+        same_bits_on_one_and_two_threads(&m, &cfg(Envelope::Greedy, 1e-7));
     }
 }
