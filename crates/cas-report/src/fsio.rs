@@ -16,6 +16,16 @@ pub(crate) fn read_csv<T: DeserializeOwned>(
     path: &Path,
     header: &[&str],
 ) -> Result<Vec<(u64, T)>, ReportError> {
+    read_csv_optional_tail(path, header, 0)
+}
+
+/// [`read_csv`], also accepting a header without up to `optional` of `header`'s last columns
+/// (columns added to a file format later; `T` gives them serde defaults).
+pub(crate) fn read_csv_optional_tail<T: DeserializeOwned>(
+    path: &Path,
+    header: &[&str],
+    optional: usize,
+) -> Result<Vec<(u64, T)>, ReportError> {
     let file = fs::File::open(path).map_err(|e| ReportError::io(path, e))?;
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
@@ -25,7 +35,9 @@ pub(crate) fn read_csv<T: DeserializeOwned>(
         .headers()
         .map_err(|e| csv_error(path, &e, None))?
         .clone();
-    if found.iter().ne(header.iter().copied()) {
+    let accepted = (header.len().saturating_sub(optional)..=header.len())
+        .any(|n| found.iter().eq(header[..n].iter().copied()));
+    if !accepted {
         return Err(ReportError::Header {
             path: path.to_path_buf(),
             expected: header.join(","),

@@ -97,6 +97,9 @@ pub struct TrialCosts {
     pub expected: Vec<f64>,
     /// The realised cost of each episode, in episode order.
     pub realised: Vec<f64>,
+    /// V̄(s̄₀) under λᴴ of each episode (`competence_cost`), in episode order; empty when some
+    /// episode of the trial did not record it.
+    pub competence: Vec<f64>,
     /// Each episode's start (a room, or the AV's location), in episode order.
     pub start: Vec<String>,
 }
@@ -196,6 +199,12 @@ impl Aggregate {
                     trial: t.index,
                     expected: t.episodes.iter().map(|e| e.expected_cost).collect(),
                     realised: t.episodes.iter().map(|e| e.realised_cost).collect(),
+                    competence: t
+                        .episodes
+                        .iter()
+                        .map(|e| e.competence_cost)
+                        .collect::<Option<Vec<f64>>>()
+                        .unwrap_or_default(),
                     start: t.episodes.iter().map(|e| e.start.clone()).collect(),
                 })
                 .collect(),

@@ -116,10 +116,17 @@ pub struct Metrics {
     pub cumulative_signals_by_type: Vec<SignalStat>,
     /// `actions_per_level.csv`: per episode, one row per level in level order.
     pub actions_per_level: Vec<LevelStat>,
+    /// `competence_cost.csv`: V̄(s̄₀) under the human's true λᴴ (χ's values;
+    /// [`EpisodeRow::competence_cost`](crate::EpisodeRow::competence_cost)), for the episodes
+    /// some trial recorded it in.
+    pub competence_cost: Vec<EpisodeStat>,
+    /// `steps_at_competence.csv`: the percent of an episode's steps taken at one of χ's
+    /// optimal levels, over the trials that took a step and recorded it.
+    pub steps_at_competence: Vec<EpisodeStat>,
 }
 
 /// The metrics file names, in the order [`Metrics::write`] writes them.
-pub const METRICS_FILES: [&str; 7] = [
+pub const METRICS_FILES: [&str; 9] = [
     "expected_cost.csv",
     "realised_cost.csv",
     "level_optimality.csv",
@@ -127,7 +134,13 @@ pub const METRICS_FILES: [&str; 7] = [
     "cumulative_signals_all.csv",
     "cumulative_signals_by_type.csv",
     "actions_per_level.csv",
+    "competence_cost.csv",
+    "steps_at_competence.csv",
 ];
+
+/// The metrics files [`Metrics::read`] reads as empty when absent (added to run directories
+/// later than the others).
+const OPTIONAL_METRICS: [&str; 2] = ["competence_cost.csv", "steps_at_competence.csv"];
 
 fn finite(what: impl FnOnce() -> String, v: f64) -> Result<f64, ReportError> {
     if v.is_finite() {
@@ -179,6 +192,8 @@ impl Metrics {
             cumulative_signals_all: Vec::new(),
             cumulative_signals_by_type: Vec::new(),
             actions_per_level: Vec::new(),
+            competence_cost: Vec::new(),
+            steps_at_competence: Vec::new(),
         };
         // Cumulative sums per trial, carried across episodes.
         let mut cum_feedback = vec![0u64; trials.len()];
@@ -202,6 +217,29 @@ impl Metrics {
                 &values(&|t| trials[t].episodes[e].realised_cost),
                 "mean realised cost",
             )?);
+            let costs: Vec<f64> = present
+                .iter()
+                .filter_map(|&t| trials[t].episodes[e].competence_cost)
+                .collect();
+            if !costs.is_empty() {
+                m.competence_cost
+                    .push(stat(episode, &costs, "mean competence cost")?);
+            }
+            let at_chi: Vec<f64> = present
+                .iter()
+                .filter_map(|&t| {
+                    let row = &trials[t].episodes[e];
+                    let k = row.steps_at_competence?;
+                    (row.steps > 0).then(|| k as f64 * 100.0 / row.steps as f64)
+                })
+                .collect();
+            if !at_chi.is_empty() {
+                m.steps_at_competence.push(stat(
+                    episode,
+                    &at_chi,
+                    "mean percent of steps at competence",
+                )?);
+            }
 
             for subset in Subset::ALL {
                 let xs: Vec<f64> = present
@@ -277,8 +315,8 @@ impl Metrics {
     }
 
     /// The files' bytes, in [`METRICS_FILES`] order.
-    pub fn to_csv(&self) -> Result<[Vec<u8>; 7], ReportError> {
-        let [e, r, l, c, ca, ct, a] = METRICS_FILES;
+    pub fn to_csv(&self) -> Result<[Vec<u8>; 9], ReportError> {
+        let [e, r, l, c, ca, ct, a, cc, sc] = METRICS_FILES;
         let err = |name: &'static str| move |m: String| ReportError::row(Path::new(name), None, m);
         Ok([
             fsio::csv_bytes(EpisodeStat::HEADER, &self.expected_cost).map_err(err(e))?,
@@ -289,6 +327,8 @@ impl Metrics {
             fsio::csv_bytes(SignalStat::HEADER, &self.cumulative_signals_by_type)
                 .map_err(err(ct))?,
             fsio::csv_bytes(LevelStat::HEADER, &self.actions_per_level).map_err(err(a))?,
+            fsio::csv_bytes(EpisodeStat::HEADER, &self.competence_cost).map_err(err(cc))?,
+            fsio::csv_bytes(EpisodeStat::HEADER, &self.steps_at_competence).map_err(err(sc))?,
         ])
     }
 
@@ -301,19 +341,24 @@ impl Metrics {
         Ok(())
     }
 
-    /// Reads the files back from `metrics_dir`, strictly (exact headers, no ragged rows).
+    /// Reads the files back from `metrics_dir`, strictly (exact headers, no ragged rows);
+    /// `competence_cost.csv` and `steps_at_competence.csv` read as empty when absent.
     pub fn read(metrics_dir: &Path) -> Result<Metrics, ReportError> {
         fn rows<T: serde::de::DeserializeOwned>(
             dir: &Path,
             name: &str,
             header: &[&str],
         ) -> Result<Vec<T>, ReportError> {
-            Ok(read_csv::<T>(&dir.join(name), header)?
+            let path = dir.join(name);
+            if OPTIONAL_METRICS.contains(&name) && !path.exists() {
+                return Ok(Vec::new());
+            }
+            Ok(read_csv::<T>(&path, header)?
                 .into_iter()
                 .map(|(_, r)| r)
                 .collect())
         }
-        let [e, r, l, c, ca, ct, a] = METRICS_FILES;
+        let [e, r, l, c, ca, ct, a, cc, sc] = METRICS_FILES;
         Ok(Metrics {
             expected_cost: rows(metrics_dir, e, EpisodeStat::HEADER)?,
             realised_cost: rows(metrics_dir, r, EpisodeStat::HEADER)?,
@@ -322,6 +367,8 @@ impl Metrics {
             cumulative_signals_all: rows(metrics_dir, ca, EpisodeStat::HEADER)?,
             cumulative_signals_by_type: rows(metrics_dir, ct, SignalStat::HEADER)?,
             actions_per_level: rows(metrics_dir, a, LevelStat::HEADER)?,
+            competence_cost: rows(metrics_dir, cc, EpisodeStat::HEADER)?,
+            steps_at_competence: rows(metrics_dir, sc, EpisodeStat::HEADER)?,
         })
     }
 

@@ -238,6 +238,9 @@ fn runs(points: &[(f64, Option<(f64, f64)>)]) -> Vec<Vec<(f64, f64, f64)>> {
 
 struct ExpectedCost<'a> {
     rows: &'a [EpisodeStat],
+    /// V̄(s̄₀) under λᴴ (`competence_cost.csv`), drawn beside the plan's own prediction when
+    /// the run recorded it.
+    competence: &'a [EpisodeStat],
     trials: String,
     header: Header,
 }
@@ -251,14 +254,11 @@ impl Figure for ExpectedCost<'_> {
         root.fill(&WHITE).map_err(e2s)?;
         let root = &self.header.draw(root)?;
         let last = self.rows.last().map_or(0, |r| r.episode);
-        let lo = self
-            .rows
-            .iter()
+        let both = || self.rows.iter().chain(self.competence);
+        let lo = both()
             .map(|r| r.mean - r.stderr)
             .fold(f64::INFINITY, f64::min);
-        let hi = self
-            .rows
-            .iter()
+        let hi = both()
             .map(|r| r.mean + r.stderr)
             .fold(f64::NEG_INFINITY, f64::max);
         let mut chart = episode_chart(
@@ -274,8 +274,20 @@ impl Figure for ExpectedCost<'_> {
             .iter()
             .map(|r| (f64::from(r.episode), r.mean, r.stderr))
             .collect();
-        let label = format!("mean ± standard error over {}", self.trials);
+        let label = format!(
+            "the plan's own prediction (learned feedback), mean ± standard error over {}",
+            self.trials
+        );
         draw_band_line(&mut chart, &points, BLUE, 0.25, Some(label))?;
+        if !self.competence.is_empty() {
+            let truth: Vec<(f64, f64, f64)> = self
+                .competence
+                .iter()
+                .map(|r| (f64::from(r.episode), r.mean, r.stderr))
+                .collect();
+            let label = "under the human's true feedback (what the plan would cost were its estimate exact)";
+            draw_band_line(&mut chart, &truth, ORANGE, 0.2, Some(label.to_string()))?;
+        }
         if points.len() == 1 {
             chart
                 .draw_series(
@@ -866,7 +878,7 @@ impl Figure for PolicyMap<'_> {
 /// Rejects metrics files edited to hold `NaN` or `inf`, which no axis can show.
 fn check_finite(run_dir: &Path, m: &Metrics) -> Result<(), ReportError> {
     let dir = run_dir.join(METRICS_DIR);
-    let [e, _, l, c, ca, _, _] = crate::metrics::METRICS_FILES;
+    let [e, _, l, c, ca, _, _, cc, _] = crate::metrics::METRICS_FILES;
     let stats = |rows: &[EpisodeStat]| {
         rows.iter()
             .position(|r| !(r.mean.is_finite() && r.stderr.is_finite()))
@@ -877,6 +889,7 @@ fn check_finite(run_dir: &Path, m: &Metrics) -> Result<(), ReportError> {
         .position(|r| !(r.mean.is_none_or(f64::is_finite) && r.stderr.is_none_or(f64::is_finite)));
     for (file, bad) in [
         (e, stats(&m.expected_cost)),
+        (cc, stats(&m.competence_cost)),
         (l, subsets),
         (c, stats(&m.cumulative_signals)),
         (ca, stats(&m.cumulative_signals_all)),
@@ -904,7 +917,8 @@ fn first_policy(run_dir: &Path, levels: &[String]) -> Result<(u32, Vec<PolicyRow
 /// and the first completed trial's `policy.csv`, into `plots/` as SVG and PNG, each titled with
 /// `settings`' experiment and key settings:
 ///
-/// - `expected_cost`: the mean expected cost per episode with a ±stderr band;
+/// - `expected_cost`: the mean expected cost per episode with a ±stderr band, and beside it
+///   V̄(s̄₀) under λᴴ when `competence_cost.csv` has rows;
 /// - `expected_cost_by_start`, when [`RunSettings::cost_by_start`]: per start, the mean over
 ///   trials of the expected cost of each trial's k-th episode from it (reads every completed
 ///   trial's `episodes.csv`; a stale one is removed otherwise);
@@ -935,6 +949,7 @@ pub fn plot(run_dir: &Path, settings: &RunSettings) -> Result<PlotOutput, Report
     out.written.extend(render(
         &ExpectedCost {
             rows: &metrics.expected_cost,
+            competence: &metrics.competence_cost,
             trials: trials.clone(),
             header: Header::new(settings, "expected cost per episode", &trials),
         },

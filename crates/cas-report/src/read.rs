@@ -244,7 +244,11 @@ pub(crate) fn load_trial(
 }
 
 pub(crate) fn load_episodes(index: u32, path: &Path) -> Result<Vec<EpisodeRow>, ReportError> {
-    let rows = read_csv::<EpisodeRow>(path, EpisodeRow::HEADER)?;
+    let rows = crate::fsio::read_csv_optional_tail::<EpisodeRow>(
+        path,
+        EpisodeRow::HEADER,
+        EpisodeRow::OPTIONAL_TRAILING,
+    )?;
     if rows.is_empty() {
         return Err(ReportError::row(path, None, "no episodes"));
     }
@@ -264,6 +268,7 @@ pub(crate) fn load_episodes(index: u32, path: &Path) -> Result<Vec<EpisodeRow>, 
         for (name, value) in [
             ("expected_cost", row.expected_cost),
             ("realised_cost", row.realised_cost),
+            ("competence_cost", row.competence_cost.unwrap_or(0.0)),
         ] {
             if !value.is_finite() {
                 return Err(ReportError::row(
@@ -272,6 +277,18 @@ pub(crate) fn load_episodes(index: u32, path: &Path) -> Result<Vec<EpisodeRow>, 
                     format!("column `{name}`: {value} is not finite"),
                 ));
             }
+        }
+        if let Some(k) = row.steps_at_competence
+            && k > row.steps
+        {
+            return Err(ReportError::row(
+                path,
+                Some(line),
+                format!(
+                    "column `steps_at_competence`: {k} is more than the episode's {} steps",
+                    row.steps
+                ),
+            ));
         }
         out.push(row);
     }

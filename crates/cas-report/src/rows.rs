@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// The version of the run-directory format described in `docs/output-format.md`.
 ///
 /// Bumped whenever a file or column is added, removed, renamed or changes meaning.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// The file in a trial directory that the runner writes last; a trial counts only when it exists.
 pub const DONE_FILE: &str = "done.json";
@@ -59,6 +59,17 @@ pub struct EpisodeRow {
     pub signals_override: u64,
     /// "No signal" outcomes (∅) of supervised actions in this episode.
     pub signals_none: u64,
+    /// V̄(s̄₀) under the human's true feedback λᴴ: the values χ is computed from (the agent's
+    /// κ at the episode's start, or κᴴ, as the run's `competence` says), so the expected cost
+    /// the plan would have if λ̂ were exact. `expected_cost` meets it as λ̂ converges. Empty in
+    /// files written before the column existed.
+    #[serde(default)]
+    pub competence_cost: Option<f64>,
+    /// How many of the episode's `steps` were taken at one of χ's optimal levels for their
+    /// (s̄, a) (the action-weighted level-optimality of what the agent did). Empty in files
+    /// written before the column existed.
+    #[serde(default)]
+    pub steps_at_competence: Option<u64>,
 }
 
 impl EpisodeRow {
@@ -78,7 +89,13 @@ impl EpisodeRow {
         "signals_disapprove",
         "signals_override",
         "signals_none",
+        "competence_cost",
+        "steps_at_competence",
     ];
+
+    /// How many trailing columns of [`EpisodeRow::HEADER`] a file may lack (files written
+    /// before `competence_cost` and `steps_at_competence` existed are still read).
+    pub const OPTIONAL_TRAILING: usize = 2;
 
     /// Approve + disapprove + override: the signals that carry information beyond "let it run"
     /// (∅ is not counted). The authors' later code counts these.
@@ -349,6 +366,8 @@ mod tests {
             signals_disapprove: 0,
             signals_override: 0,
             signals_none: 0,
+            competence_cost: Some(1.0),
+            steps_at_competence: Some(1),
         };
         assert_eq!(serde_header(&e), EpisodeRow::HEADER);
         let l = LevelOptimalityRow {

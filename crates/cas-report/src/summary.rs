@@ -208,8 +208,10 @@ impl PaperReference {
                 ),
                 signals: Some(signals_note()),
                 expected_cost: Some(
-                    "Gated exploration grants levels within the first episodes, so the \
-                     decrease is a step after episode 0 rather than a steady decline."
+                    "Gated exploration asks at the step and a grant applies at once, so κ \
+                     settles within the first episodes: the cost under λᴴ falls then, and the \
+                     plan's own prediction first dips below it, the Beta(1, 1) prior's λ̂ = 0.5 \
+                     expecting approvals where the human mostly refuses."
                         .into(),
                 ),
             },
@@ -232,10 +234,11 @@ impl PaperReference {
             expected_cost: None,
             notes: PaperNotes {
                 level_optimality: Some(
-                    "κ₀ is {none, verified} for every action of an obstacle state (§6) and κ \
-                     is widened only where the agent acts or across states that look alike, \
-                     so obstacle states whose planned action is never executed there stay \
-                     below their competence."
+                    "κ₀ is {none, verified} for every action of an obstacle state (§6's \
+                     text) and κ is widened only where the agent acts or across states that \
+                     look alike, so obstacle states whose planned action is never executed \
+                     there stay below their competence; the authors' κ₀ (`kappa-authors.ron`, \
+                     only `cross` and `open` restricted) reaches 100 %."
                         .into(),
                 ),
                 signals: Some(signals_note()),
@@ -398,13 +401,18 @@ fn write_expected_cost(
     let _ = writeln!(s, "\n## Expected cost{figure}\n");
     let _ = writeln!(
         s,
-        "The expected cost V̄(s̄₀) of each episode's plan (`plots/expected_cost.{{svg,png}}`) and \
-         the realised cost of the episode as it ran: each trial's mean over the episodes shown, \
-         then the mean ± standard error over those trials (n)."
+        "The expected cost V̄(s̄₀) of each episode's plan (`plots/expected_cost.{{svg,png}}`), \
+         the same plan's V̄(s̄₀) under the human's true λᴴ (what it would predict were λ̂ exact: \
+         the values χ is computed from) and the realised cost of the episode as it ran: each \
+         trial's mean over the episodes shown, then the mean ± standard error over those \
+         trials (n)."
     );
     let [first, tail] = cost_windows(last);
-    let _ = writeln!(s, "\n| Episodes | n | Expected cost | Realised cost |");
-    let _ = writeln!(s, "|---------|--:|------:|------:|");
+    let _ = writeln!(
+        s,
+        "\n| Episodes | n | Expected cost | Under λᴴ | Realised cost |"
+    );
+    let _ = writeln!(s, "|---------|--:|------:|------:|------:|");
     let mut rows = vec![
         ((0, 0), "first episode".to_string()),
         (first, format!("first {}", first.1 - first.0 + 1)),
@@ -415,9 +423,10 @@ fn write_expected_cost(
     for (window, name) in rows {
         let (exp, n) = pm_n(window_stat(costs, |t| &t.expected, window));
         let (real, _) = pm_n(window_stat(costs, |t| &t.realised, window));
+        let (truth, _) = pm_n(window_stat(costs, |t| &t.competence, window));
         let _ = writeln!(
             s,
-            "| {} ({name}) | {n} | {exp} | {real} |",
+            "| {} ({name}) | {n} | {exp} | {truth} | {real} |",
             episodes_text(window)
         );
     }
@@ -674,6 +683,17 @@ pub fn render_summary(
         };
         let _ = writeln!(s, "| {subset} | {cell} | {n} | {paper_text} |");
     }
+    if let Some(r) = m.steps_at_competence.iter().find(|r| r.episode == last) {
+        let _ = writeln!(
+            s,
+            "\nOf the steps the agent took in episode {last}, {}% were at one of χ's optimal \
+             levels for their (s̄, a) (mean ± standard error over {} trial{}; \
+             `metrics/steps_at_competence.csv`).",
+            pm(r.mean, r.stderr),
+            r.n,
+            if r.n == 1 { "" } else { "s" }
+        );
+    }
     if !paper.level_optimality.is_empty() {
         write_note(&mut s, paper.notes.level_optimality.as_ref(), settings);
     }
@@ -801,6 +821,7 @@ mod tests {
             trial,
             expected: expected.to_vec(),
             realised: expected.iter().map(|c| c + 1.0).collect(),
+            competence: Vec::new(),
             start: start.iter().map(|s| s.to_string()).collect(),
         }
     }

@@ -70,6 +70,7 @@ impl CsvFile {
 ///     trial: 0, episode: 0, start: "a".into(), goal: "b".into(),
 ///     expected_cost: 3.5, realised_cost: 4.0, steps: 4, truncated: false,
 ///     signals_approve: 1, signals_disapprove: 0, signals_override: 0, signals_none: 0,
+///     competence_cost: Some(3.0), steps_at_competence: Some(4),
 /// })?;
 /// w.finish_done("{}\n")?;
 /// assert!(dir.join("done.json").exists());

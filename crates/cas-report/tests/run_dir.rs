@@ -144,6 +144,8 @@ fn write_trial(trials: &Path, t: u32, with_coords: bool) {
             signals_disapprove: d,
             signals_override: o,
             signals_none: n,
+            competence_cost: Some(EXPECTED_COST[ti][e] - 0.5),
+            steps_at_competence: Some(ACTIONS[ti][e].iter().sum::<u64>().saturating_sub(1)),
         })
         .unwrap();
         for subset in Subset::ALL {
@@ -491,11 +493,58 @@ fn a_malformed_value_names_the_file_line_and_column() {
     let (_tmp, run) = synthetic_run(true);
     let path = run.join("trials/trial-001/episodes.csv");
     // Header = line 1, episodes 0–4 = lines 2–6: the bad row is line 7.
-    append(&path, "1,5,mailroom,office,lots,1.0,3,false,0,0,0,0\n");
+    append(
+        &path,
+        "1,5,mailroom,office,lots,1.0,3,false,0,0,0,0,1.0,2\n",
+    );
     let (p, line, message) = row_error(aggregate(&run).unwrap_err());
     assert_eq!((p, line), (path, Some(7)));
     assert_eq!(message, "column `expected_cost`: invalid float literal");
     assert!(!run.join("metrics").exists(), "nothing is written on error");
+}
+
+#[test]
+fn more_steps_at_competence_than_steps_is_an_error_at_its_line() {
+    let (_tmp, run) = synthetic_run(true);
+    let path = run.join("trials/trial-001/episodes.csv");
+    append(&path, "1,5,mailroom,office,2.0,1.0,3,false,0,0,0,0,1.0,4\n");
+    let (p, line, message) = row_error(aggregate(&run).unwrap_err());
+    assert_eq!((p, line), (path, Some(7)));
+    assert_eq!(
+        message,
+        "column `steps_at_competence`: 4 is more than the episode's 3 steps"
+    );
+}
+
+#[test]
+fn episodes_without_the_competence_columns_still_aggregate() {
+    // Files written before `competence_cost` and `steps_at_competence` existed: the columns
+    // are cut from every trial's episodes.csv; the two metrics files are then empty.
+    let (_tmp, run) = synthetic_run(true);
+    for t in 0..3 {
+        let path = run.join(format!("trials/trial-00{t}/episodes.csv"));
+        let old: String = read(&path)
+            .lines()
+            .map(|l| {
+                let cells: Vec<&str> = l.split(',').collect();
+                cells[..cells.len() - 2].join(",") + "\n"
+            })
+            .collect();
+        fs::write(&path, old).unwrap();
+    }
+    let agg = aggregate(&run).unwrap();
+    assert!(agg.metrics.competence_cost.is_empty());
+    assert!(agg.metrics.steps_at_competence.is_empty());
+    assert_eq!(
+        read(&run.join("metrics/competence_cost.csv")),
+        "episode,mean,stderr,n\n"
+    );
+    // And with the columns, the metrics hold the trials' means.
+    let (_tmp, run) = synthetic_run(true);
+    let agg = aggregate(&run).unwrap();
+    let first = &agg.metrics.competence_cost[0];
+    assert_eq!((first.episode, first.n), (0, 3));
+    assert!(!agg.metrics.steps_at_competence.is_empty());
 }
 
 #[test]
@@ -899,6 +948,8 @@ fn long_run(n: u32) -> (tempfile::TempDir, PathBuf) {
             signals_disapprove: 0,
             signals_override: 0,
             signals_none: 0,
+            competence_cost: None,
+            steps_at_competence: None,
         })
         .unwrap();
         for subset in Subset::ALL {

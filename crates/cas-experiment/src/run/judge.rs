@@ -9,6 +9,7 @@ use cas_agent::Plan;
 use cas_agent::metrics::{Competence, both, level_optimality, mark_visited, reachable_under};
 use cas_agent::{EpisodeLog, World};
 use cas_autonomy::AutonomyProfile;
+use cas_compose::CasIndex;
 use cas_domain::StateId;
 use cas_feedback::HumanTruth;
 use cas_report::{LevelOptimalityRow, Subset};
@@ -87,6 +88,35 @@ pub(super) fn verdicts(plan: &Plan, chi: &Competence) -> Vec<u8> {
             }
         })
         .collect()
+}
+
+/// What `episodes.csv` records of an episode against χ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct EpisodeVerdict {
+    /// V̄(s̄₀) under λᴴ: χ's values at the plan's initial state.
+    pub(super) competence_cost: f64,
+    /// The executed steps whose level is one of χ's optimal levels for their (s̄, a).
+    pub(super) steps_at_competence: u64,
+}
+
+impl EpisodeVerdict {
+    /// The verdict on `log`'s executed steps and start value, against `chi` (computed for the
+    /// episode's start κ, as the plan was).
+    pub(super) fn of(log: &EpisodeLog, chi: &Competence, n_levels: usize) -> EpisodeVerdict {
+        let index = CasIndex::new(n_levels);
+        let steps_at_competence = log
+            .steps
+            .iter()
+            .filter(|step| {
+                let s_bar = index.state(step.state, step.level_before);
+                chi.optimal_levels(s_bar, step.action).contains(step.level)
+            })
+            .count() as u64;
+        EpisodeVerdict {
+            competence_cost: chi.values()[log.plan.initial_state.index()],
+            steps_at_competence,
+        }
+    }
 }
 
 /// The level-optimal fraction of `subset` from `verdicts` (as `level_optimality`).

@@ -9,6 +9,7 @@ use cas_report::{
     TrialWriter,
 };
 
+use super::judge::EpisodeVerdict;
 use crate::bundle::DomainBundle;
 use crate::domain::Task;
 
@@ -147,8 +148,8 @@ pub(super) fn episode_rows(
     dm: &DomainModel,
     task: &Task,
     log: &EpisodeLog,
-    trial: u32,
-    episode: u32,
+    verdict: EpisodeVerdict,
+    (trial, episode): (u32, u32),
     sink: &mut dyn TrialSink,
 ) -> Result<u64, ReportError> {
     let mut counts = [0u64; 4];
@@ -212,6 +213,8 @@ pub(super) fn episode_rows(
         signals_disapprove: counts[cas_report::Signal::Disapprove.index()],
         signals_override: counts[cas_report::Signal::Override.index()],
         signals_none: counts[cas_report::Signal::None.index()],
+        competence_cost: Some(verdict.competence_cost),
+        steps_at_competence: Some(verdict.steps_at_competence),
     };
     sink.episode(&row)?;
     for l in levels.iter() {

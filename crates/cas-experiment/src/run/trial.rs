@@ -11,7 +11,7 @@ use cas_report::PolicyRow;
 use rand::RngExt;
 use rand::rngs::ChaCha8Rng;
 
-use super::judge::{AgentCompetence, CompetenceCache, Judge};
+use super::judge::{AgentCompetence, CompetenceCache, EpisodeVerdict, Judge};
 use super::options::RunError;
 use super::rows::{TrialSink, episode_rows, policy_rows};
 use super::seeds::TrialSeeds;
@@ -179,7 +179,8 @@ pub(super) fn run_trial(
         if episode == 0 || episode + 1 == spec.episodes {
             policy_rows(bundle, dm, &log.plan, trial, episode, &mut policy);
         }
-        signals += episode_rows(levels, dm, &task, &log, trial, episode, sink)?;
+        let verdict = EpisodeVerdict::of(&log, &chi, levels.len());
+        signals += episode_rows(levels, dm, &task, &log, verdict, (trial, episode), sink)?;
         episode_seconds += te.elapsed().as_secs_f64();
         ctx.progress
             .episode(trial, episode, log.expected_cost, signals);
