@@ -142,6 +142,26 @@ fn main() -> anyhow::Result<()> {
                 .unwrap_or(f64::NAN)),
         );
     }
+    // The steps the last episode executed where χ holds the top level, and how many of them
+    // were taken at it (§6, AV: "actions solely taken in unsupervised autonomy").
+    let (mut top_steps, mut top_taken) = (0, 0);
+    for step in &log.steps {
+        let s_bar = StateId::new(step.state.index() * n_levels + step.level_before.index());
+        if chi.optimal_levels(s_bar, step.action).contains(top) {
+            top_steps += 1;
+            top_taken += usize::from(step.level == top);
+        }
+    }
+    println!(
+        "{top_taken} of the {top_steps} steps of the last episode where χ holds {} were taken at it",
+        levels.name(top)
+    );
+    let s0 = log.plan.initial_state;
+    println!(
+        "V̄(s̄₀): the plan predicts {:.3}; under λᴴ and χ (the competence) it is {:.3}",
+        log.expected_cost,
+        chi.values()[s0.index()]
+    );
     let which = if every { "" } else { "reachable " };
     println!("{bad} of {n} {which}CAS states not level-optimal after {episodes} episodes");
     println!(
