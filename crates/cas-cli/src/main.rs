@@ -5,6 +5,7 @@
 //! causes) and give exit code 1; nothing panics on bad input.
 
 mod aggregate;
+mod compare;
 mod dev;
 mod experiment;
 mod inspect;
@@ -91,6 +92,9 @@ enum Command {
     Aggregate(aggregate::Args),
     /// Rebuild a run directory's metrics/, plots/ and summary.md from its trials/.
     Plot(plot::Args),
+    /// Compare run directories (or a sweep's variants): one table and one figure, from their
+    /// metrics/.
+    Compare(compare::Args),
     /// Print the sizes of a domain directory's CAS and its κ₀ histogram.
     Inspect(inspect::Args),
     /// Run episodes with a person as the human authority (terminal UI), or replay a recorded
@@ -182,6 +186,7 @@ fn main() -> std::process::ExitCode {
         Command::Plan(args) => plan::run(args),
         Command::Aggregate(args) => aggregate::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Compare(args) => compare::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Operate(args) => operate::run(args),
         Command::Dev(args) => dev::run(args),

@@ -189,6 +189,30 @@ fn experiment_runs_refuses_to_overwrite_and_aggregate_names_missing_trials() {
     forced.push("--force");
     ok(&forced);
     assert!(out.join("trials/trial-001/done.json").exists());
+
+    // compare: the run beside itself, named; as JSON; refused with a label per run missing.
+    let cmp = tmp.path().join("cmp");
+    let cmp_s = cmp.to_str().unwrap();
+    let args = [
+        "compare", out_s, out_s, "--label", "one", "--label", "two", "--out", cmp_s,
+    ];
+    let printed = ok(&args);
+    assert!(
+        printed.contains("compare.md") && printed.contains("compare.png"),
+        "{printed}"
+    );
+    let table = fs::read_to_string(cmp.join("compare.md")).unwrap();
+    assert!(
+        table.contains("| one | ") && table.contains("| two | "),
+        "{table}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&ok(&[&args[..], &["--json"]].concat())).unwrap();
+    assert_eq!(json["written"].as_array().unwrap().len(), 3, "{json}");
+    let e = fails(&["compare", out_s, out_s, "--label", "one", "--out", cmp_s]);
+    assert!(e.contains("1 --label given for 2 runs"), "{e}");
+    let e = fails(&["compare", out_s, out_s, "--out", cmp_s]);
+    assert!(e.contains("the label `run` is also the label of"), "{e}");
 }
 
 #[test]

@@ -34,7 +34,8 @@ pub use metrics::{
     EpisodeStat, LevelStat, METRICS_DIR, METRICS_FILES, Metrics, SignalStat, SubsetStat,
 };
 pub use plot::{
-    CellChoice, MAX_MAP_CELLS, MAX_MAP_SIDE, PLOTS_DIR, PlotOutput, cell_choices, plot,
+    COMPARE_FIGURE, COMPARE_TABLE, CellChoice, CompareOutput, CompareRun, MAX_MAP_CELLS,
+    MAX_MAP_SIDE, PLOTS_DIR, PlotOutput, cell_choices, compare, plot,
 };
 pub use read::{MAX_MISSING_LISTED, MissingReason, MissingTrial};
 pub use rows::{

@@ -1171,3 +1171,8 @@ mod tests {
         assert_eq!(trials_text((8, 10)), "8–10 trials");
     }
 }
+
+// After `band_mark!`, which `compare` uses (a `macro_rules!` macro is in scope only below its
+// definition).
+mod compare;
+pub use compare::{COMPARE_FIGURE, COMPARE_TABLE, CompareOutput, CompareRun, compare};

@@ -5,9 +5,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use cas_report::{
-    ActionsPerLevelRow, AggregateOptions, EpisodeRow, FeedbackRow, LevelOptimalityRow,
-    MissingReason, MissingTrial, PaperReference, PolicyRow, ReportError, RunSettings, Signal,
-    Subset, TrialWriter, aggregate, aggregate_with, plot, summarize, trial_dir_name,
+    ActionsPerLevelRow, AggregateOptions, COMPARE_TABLE, CompareRun, EpisodeRow, FeedbackRow,
+    LevelOptimalityRow, MissingReason, MissingTrial, PaperReference, PolicyRow, ReportError,
+    RunSettings, Signal, Subset, TrialWriter, aggregate, aggregate_with, compare, plot, summarize,
+    trial_dir_name,
 };
 
 const LEVELS: [&str; 4] = ["none", "verified", "supervised", "unsupervised"];
@@ -1083,4 +1084,95 @@ fn a_start_redrawn_every_episode_gets_its_own_cost_curve_and_table() {
     plot(&run, &RunSettings::named("av-like")).unwrap();
     assert!(!png.exists());
     assert!(!run.join("plots/expected_cost_by_start.svg").exists());
+}
+
+#[test]
+fn compare_writes_one_table_row_and_one_line_per_run() {
+    let (_a, first) = synthetic_run(true);
+    let (_b, second) = long_run(12);
+    aggregate(&first).unwrap();
+    aggregate(&second).unwrap();
+    let out_tmp = tempfile::tempdir().unwrap();
+    let out = out_tmp.path().join("cmp");
+    let runs = [
+        CompareRun {
+            label: "synthetic".into(),
+            dir: first.clone(),
+        },
+        CompareRun {
+            label: "long".into(),
+            dir: second.clone(),
+        },
+    ];
+    let written = compare(&runs, &out).unwrap().written;
+    assert_eq!(
+        written,
+        [
+            out.join(COMPARE_TABLE),
+            out.join("compare.svg"),
+            out.join("compare.png")
+        ]
+    );
+    assert_eq!(
+        png_size(&fs::read(out.join("compare.png")).unwrap()),
+        (1600, 1064)
+    );
+    let table = read(&out.join(COMPARE_TABLE));
+    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ")).collect();
+    // The header, then one row per run in the order given, each at its own last episode.
+    assert_eq!(rows.len(), 3, "{table}");
+    assert!(rows[1].starts_with("| synthetic | "), "{table}");
+    assert!(
+        rows[1].contains(" | 4 | 3 | "),
+        "last episode 4, 3 trials: {table}"
+    );
+    assert!(rows[2].starts_with("| long | "), "{table}");
+    assert!(
+        rows[2].contains(" | 11 | 1 | "),
+        "last episode 11, 1 trial: {table}"
+    );
+    // The long run records no cost under λᴴ: its last cell is a dash.
+    assert!(rows[2].ends_with("| — |"), "{table}");
+    let svg = read(&out.join("compare.svg"));
+    assert!(
+        svg.contains("\nsynthetic\n") && svg.contains("\nlong\n"),
+        "legend names both runs"
+    );
+}
+
+#[test]
+fn compare_refuses_twin_labels_and_runs_without_metrics_before_writing() {
+    let (_a, run) = synthetic_run(true);
+    aggregate(&run).unwrap();
+    let out_tmp = tempfile::tempdir().unwrap();
+    let out = out_tmp.path().join("cmp");
+    let twin = |label: &str| CompareRun {
+        label: label.into(),
+        dir: run.clone(),
+    };
+    let err = compare(&[twin("a"), twin("a")], &out)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("the label `a` is also the label of"), "{err}");
+
+    let (_b, bare) = synthetic_run(true); // trials only, never aggregated
+    let err = compare(
+        &[
+            twin("a"),
+            CompareRun {
+                label: "b".into(),
+                dir: bare.clone(),
+            },
+        ],
+        &out,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.starts_with(&bare.join("metrics/expected_cost.csv").display().to_string()),
+        "{err}"
+    );
+    let err = compare(&[], &out).unwrap_err().to_string();
+    assert!(err.contains("no run to compare"), "{err}");
+    assert!(!out.exists(), "nothing is written on error");
 }
