@@ -877,6 +877,8 @@ fn halted(human: &mut dyn ObservedHuman) -> Result<(), AgentError> {
     }
 }
 
+mod deferred;
+
 #[cfg(test)]
 mod tests;
 

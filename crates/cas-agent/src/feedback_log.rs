@@ -27,9 +27,11 @@ use serde::{Deserialize, Serialize};
 use crate::observe::{EpisodeStart, Observer, StepStart};
 use crate::{ObservedHuman, Step};
 
-/// The version written in every record's `v` field. Version 2 added `withdrawal` records; a
-/// reader accepts versions 1 and 2 and refuses others.
-pub const LOG_VERSION: u32 = 2;
+/// The version written in every record's `v` field. Version 2 added `withdrawal` records,
+/// version 3 the time a question was shown (`asked`) and the silence of a timeout
+/// (`timeout`); a reader accepts versions 1 to 3 (the newer fields optional) and refuses
+/// others.
+pub const LOG_VERSION: u32 = 3;
 
 /// The oldest version a reader accepts (version 1 has no `withdrawal` records).
 pub const OLDEST_LOG_VERSION: u32 = 1;
@@ -113,6 +115,14 @@ pub struct FeedbackRecord {
     pub v: u32,
     /// When the answer was given (UTC).
     pub time: jiff::Timestamp,
+    /// When the question was shown (UTC); absent in logs before version 3. `time − asked` is
+    /// the response time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub asked: Option<jiff::Timestamp>,
+    /// `true` when nobody answered and the question's timeout gave the answer (the silence
+    /// of supervision, ∅); absent otherwise.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub timeout: bool,
     /// Who answered.
     pub human: HumanKind,
     /// The trial (0 for a single session).
@@ -311,6 +321,21 @@ impl FeedbackLog {
                     "a `withdrawal` record needs log format version 2 (field `v`)".to_string(),
                 ));
             }
+            if record.v < 3 && (record.asked.is_some() || record.timeout) {
+                return Err(invalid(format!(
+                    "field `{}` needs log format version 3 (field `v`)",
+                    if record.asked.is_some() {
+                        "asked"
+                    } else {
+                        "timeout"
+                    }
+                )));
+            }
+            if record.timeout && record.kind != AnswerKind::Signal {
+                return Err(invalid(
+                    "field `timeout`: only a `signal` record can be given by a timeout".to_string(),
+                ));
+            }
             records.push(LoggedRecord { line, record });
         }
         Ok(FeedbackLog {
@@ -455,6 +480,8 @@ pub fn record_of(
     FeedbackRecord {
         v: LOG_VERSION,
         time: jiff::Timestamp::now(),
+        asked: None,
+        timeout: false,
         human,
         trial,
         episode,
@@ -601,11 +628,19 @@ impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
         (self.inner, self.writer)
     }
 
-    fn record(&mut self, s: StateId, a: ActionId, level: Level, answer: Answer) {
+    /// Records `answer` to the question shown at `asked`.
+    fn record(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        answer: Answer,
+        asked: jiff::Timestamp,
+    ) {
         if self.failed.is_some() {
             return;
         }
-        let record = record_of(
+        let mut record = record_of(
             self.dm,
             self.levels,
             self.kind,
@@ -615,6 +650,8 @@ impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
             level,
             answer,
         );
+        record.asked = Some(asked);
+        record.timeout = self.inner.answered_by_timeout();
         if let Err(e) = self.writer.write(&record) {
             self.failed = Some(format!("cannot write the feedback log: {e}"));
         }
@@ -622,27 +659,32 @@ impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
 }
 
 impl<H: ObservedHuman> Human for LoggingHuman<'_, H> {
+    // The question is shown inside the inner human's call, so the time just before it is
+    // when the question was shown and the time just after is when it was answered.
     fn feedback(&mut self, s: StateId, a: ActionId, level: Level, draw: f64) -> Signal {
+        let asked = jiff::Timestamp::now();
         let signal = self.inner.feedback(s, a, level, draw);
         // An answer given with a halt is discarded by the agent, so it is not training data.
         if self.inner.halt().is_none() {
-            self.record(s, a, level, Answer::Signal(signal));
+            self.record(s, a, level, Answer::Signal(signal), asked);
         }
         signal
     }
 
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
+        let asked = jiff::Timestamp::now();
         let granted = self.inner.permit(s, a, level);
         if self.inner.halt().is_none() {
-            self.record(s, a, level, Answer::Permission(granted));
+            self.record(s, a, level, Answer::Permission(granted), asked);
         }
         granted
     }
 
     fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        let asked = jiff::Timestamp::now();
         let withdrawn = self.inner.withdraw(s, a, level, signal);
         if self.inner.halt().is_none() {
-            self.record(s, a, level, Answer::Withdrawal(withdrawn));
+            self.record(s, a, level, Answer::Withdrawal(withdrawn), asked);
         }
         withdrawn
     }
@@ -673,6 +715,10 @@ impl<H: ObservedHuman> Observer for LoggingHuman<'_, H> {
 
     fn halt(&mut self) -> Option<String> {
         self.failed.clone().or_else(|| self.inner.halt())
+    }
+
+    fn answered_by_timeout(&mut self) -> bool {
+        self.inner.answered_by_timeout()
     }
 }
 

@@ -97,6 +97,7 @@
 mod agent;
 mod config;
 mod error;
+pub mod explain;
 pub mod explore;
 pub mod feedback_log;
 pub mod metrics;

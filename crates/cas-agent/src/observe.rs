@@ -80,6 +80,13 @@ pub trait Observer {
     fn halt(&mut self) -> Option<String> {
         None
     }
+
+    /// Whether the last answer was given by a timeout (nobody pressed a key in time: the
+    /// silence of supervision), so a feedback log can tell silence from a key. The default:
+    /// never.
+    fn answered_by_timeout(&mut self) -> bool {
+        false
+    }
 }
 
 /// A [`Human`] that is also an [`Observer`]: what [`crate::Agent::run_episode_observed`] takes.

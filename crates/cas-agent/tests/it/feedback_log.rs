@@ -83,6 +83,9 @@ fn a_logged_simulated_run_replays_to_the_same_trajectory_and_kappa() {
         }
         // The visible features are recorded; the hidden visibility only at crosswalks.
         assert!(rec.features.contains_key("region"), "{:?}", rec.features);
+        // The question's time comes before the answer's; the simulated human never times out.
+        assert!(rec.asked.is_some_and(|asked| asked <= rec.time), "{rec:?}");
+        assert!(!rec.timeout);
     }
 
     // The replay, logged again, asks exactly the logged questions and ends where the run did.
@@ -278,14 +281,39 @@ fn the_reader_names_the_file_line_and_field_of_every_bad_record() {
         v["withdrawn"] = true.into();
     });
     assert_eq!(error_of(&withdrawal), "no error");
+    // Version 3's times: the question's is optional (older logs have none), and a timeout
+    // marks a silent ∅.
+    let timed = line(|v| {
+        v["v"] = 3.into();
+        v["asked"] = "2026-12-13T16:59:58Z".into();
+        v["level"] = "supervised".into();
+        v["signal"] = "none".into();
+        v["timeout"] = true.into();
+    });
+    assert_eq!(error_of(&timed), "no error");
+    assert_eq!(error_of(&line(|v| v["v"] = 3.into())), "no error");
     let cases: Vec<(String, &str)> = vec![
         (
             format!("{good}\n{{not json\n"),
             "log.jsonl:2: not a feedback record: key must be a string",
         ),
         (
-            format!("{good}\n\n{}", line(|v| v["v"] = 3.into())),
-            "log.jsonl:3: field `v`: log format version 3 is not supported (this build reads 1 to 2)",
+            format!("{good}\n\n{}", line(|v| v["v"] = 4.into())),
+            "log.jsonl:3: field `v`: log format version 4 is not supported (this build reads 1 to 3)",
+        ),
+        (
+            line(|v| v["asked"] = "2026-12-13T16:59:58Z".into()),
+            "log.jsonl:1: field `asked` needs log format version 3 (field `v`)",
+        ),
+        (
+            line(|v| {
+                v["v"] = 3.into();
+                v["kind"] = "permission".into();
+                v.as_object_mut().unwrap().remove("signal");
+                v["granted"] = true.into();
+                v["timeout"] = true.into();
+            }),
+            "log.jsonl:1: field `timeout`: only a `signal` record can be given by a timeout",
         ),
         (
             line(|v| {

@@ -4,5 +4,6 @@
 mod av;
 mod campus;
 mod convergence;
+mod deferred;
 mod feedback_log;
 mod theorem;
