@@ -120,6 +120,24 @@ impl TaskDomain for AvPassing {
         Some(AvPassing::scene(self, s))
     }
 
+    /// The symbols of [`AvPassing::scene`]: the top row is the oncoming lane, the bottom row
+    /// the AV's own lane.
+    fn legend(&self) -> Vec<(&'static str, &'static str)> {
+        vec![
+            ("top row", "the oncoming lane"),
+            ("bottom row", "the AV's lane"),
+            ("A", "the AV"),
+            ("a", "the AV, edged out"),
+            ("X", "a crash"),
+            ("r", "a vehicle behind"),
+            ("P T …", "the obstacle (its initial)"),
+            ("<", "an oncoming vehicle"),
+            ("W", "one that waits for the AV"),
+            ("?", "the lane unseen"),
+            (".", "empty road"),
+        ]
+    }
+
     fn as_any(&self) -> &dyn Any {
         self
     }

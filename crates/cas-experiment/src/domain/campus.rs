@@ -118,6 +118,17 @@ impl TaskDomain for Campus {
         Campus::cell_of(self, s).map(|(r, col)| (u32::try_from(r).unwrap_or(u32::MAX), col as u32))
     }
 
+    /// The glyphs of [`TaskDomain::picture`].
+    fn legend(&self) -> Vec<(&'static str, &'static str)> {
+        vec![
+            ("#", "blocked"),
+            (".", "free"),
+            ("a–z", "a room"),
+            ("+", "a door"),
+            ("=", "a crosswalk"),
+        ]
+    }
+
     /// `#` blocked, `.` free, a room's letter, `+` door, `=` crosswalk.
     fn picture(&self) -> Picture {
         let (rows, cols) = self.map_size();

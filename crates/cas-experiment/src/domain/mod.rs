@@ -172,6 +172,13 @@ pub trait TaskDomain: fmt::Debug + Send + Sync + Any {
         None
     }
 
+    /// What the domain's own characters in its [`Picture`] mean, as (glyph, meaning) pairs,
+    /// for the operator's legend (the operator adds the marks it draws over a map itself).
+    /// The default: none.
+    fn legend(&self) -> Vec<(&'static str, &'static str)> {
+        Vec::new()
+    }
+
     /// The domain as [`Any`], for callers that know its concrete type
     /// ([`crate::DomainBundle::domain_as`]).
     fn as_any(&self) -> &dyn Any;
