@@ -4,6 +4,7 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use anyhow::Context;
 use cas_agent::{Fallback, FeedbackLog, FeedbackLogWriter, HumanKind, LoggingHuman, ReplayHuman};
@@ -29,7 +30,8 @@ pub enum FallbackArg {
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// An experiment (bundled name or spec file) or a domain directory.
-    spec: String,
+    #[arg(required_unless_present = "report")]
+    spec: Option<String>,
     /// Episodes to run.
     #[arg(long, default_value_t = 1)]
     episodes: u32,
@@ -65,6 +67,31 @@ pub struct Args {
     /// Let the simulated human (human.ron) answer instead of a person (no terminal needed).
     #[arg(long)]
     simulated: bool,
+    /// Supervision that does not block: a supervised question unanswered for SECONDS is
+    /// answered ∅ ("let it run"); the countdown is on screen.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_timeout)]
+    supervise_timeout: Option<f64>,
+    /// Ask gated exploration's permission questions in one review at the end of each episode
+    /// instead of at each step (give it again to replay such a session).
+    #[arg(long)]
+    batch_permissions: bool,
+    /// Summarise the session in this directory instead of running one: questions per
+    /// episode, response times, signals per level, κ changes (printed, and written to
+    /// SESSION_DIR/report.md).
+    #[arg(long, value_name = "SESSION_DIR", conflicts_with_all = [
+        "spec", "replay", "simulated", "feedback_log", "out", "seed", "start", "goal",
+        "location", "max_steps",
+    ])]
+    report: Option<PathBuf>,
+}
+
+/// A timeout: seconds, positive and finite.
+fn parse_timeout(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 && s <= 86_400.0 => Ok(s),
+        Ok(_) => Err(format!("`{text}` is not a number of seconds in (0, 86400]")),
+        Err(e) => Err(format!("`{text}` is not a number of seconds: {e}")),
+    }
 }
 
 fn default_out() -> PathBuf {
@@ -74,8 +101,26 @@ fn default_out() -> PathBuf {
     Path::new("results/operate").join(format!("session-{secs}"))
 }
 
+/// `cas operate --report DIR`: prints the summary and writes it to `DIR/report.md`.
+fn report(dir: &Path) -> anyhow::Result<()> {
+    let report = cas_operator::SessionReport::load(dir)?;
+    let text = report.to_markdown();
+    let path = dir.join("report.md");
+    cas_experiment::rundir::write_atomic(&path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    print!("{text}");
+    println!("\nreport saved: {}", path.display());
+    Ok(())
+}
+
 /// Runs `cas operate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(dir) = &args.report {
+        return report(dir);
+    }
+    let Some(spec) = args.spec.clone() else {
+        anyhow::bail!("cas operate needs SPEC (an experiment or a domain directory)");
+    };
     let interactive = args.replay.is_none() && !args.simulated;
     // Checked first: nothing is written by a session that cannot ask anybody.
     if interactive && !(std::io::stdin().is_terminal() && std::io::stdout().is_terminal()) {
@@ -96,8 +141,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         start: args.start.clone(),
         goal: args.goal.clone(),
         location: args.location.clone(),
+        batch_permissions: args.batch_permissions,
     };
-    let session = Session::load(&args.spec, &options)?;
+    let session = Session::load(&spec, &options)?;
     let warm_log = args
         .feedback_log
         .as_ref()
@@ -153,8 +199,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             domain: session.bundle.domain.as_ref(),
             dm: &session.dm,
             levels,
+            world: Some(session.world()),
         };
-        let operator = OperatorHuman::new(guard, scene, session.episodes);
+        let operator = OperatorHuman::new(guard, scene, session.episodes)
+            .with_supervise_timeout(args.supervise_timeout.map(Duration::from_secs_f64));
         let mut human = LoggingHuman::new(operator, base, levels, HumanKind::Operator, writer);
         let result = session.run(&mut agent, &mut human);
         let records = human.writer().written();
@@ -179,6 +227,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         task: &session.task,
         seed: session.seed,
         human: kind.name(),
+        supervise_timeout: args.supervise_timeout,
+        batch_permissions: args.batch_permissions,
         feedback_log: "feedback.jsonl",
         records,
         warm_start,

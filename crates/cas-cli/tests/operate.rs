@@ -369,3 +369,221 @@ fn a_warm_start_from_a_simulated_session_is_recorded() {
         "{stderr}"
     );
 }
+
+/// The number of the question on screen, if one is shown.
+fn question_number(screen: &str) -> Option<usize> {
+    let at = screen.find("Question ")? + "Question ".len();
+    let digits: String = screen[at..]
+        .chars()
+        .take_while(char::is_ascii_digit)
+        .collect();
+    digits.parse().ok()
+}
+
+/// Answers as a person who agrees with everything: approve, grant (all the rest, in a
+/// review), take over; a supervised question is left to its timeout. Returns the keys sent
+/// and whether a countdown and a review were seen.
+fn agree(tui: &mut Tui) -> (Vec<char>, bool, bool) {
+    let (mut sent, mut countdown, mut review) = (Vec::new(), false, false);
+    let mut last = 0;
+    loop {
+        let start = Instant::now();
+        let (n, screen) = loop {
+            let screen = tui.contents();
+            if let Some(n) = question_number(&screen)
+                && n > last
+            {
+                break (n, screen);
+            }
+            if tui.child.try_wait().unwrap().is_some() {
+                return (sent, countdown, review);
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "no question after {last}:\n{screen}"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        let key = if screen.contains("[l] let it run ∅") {
+            // Silence: the countdown answers.
+            countdown |= screen.contains("No key in ");
+            None
+        } else if screen.contains("[a] grant all left") {
+            review = true;
+            Some('a')
+        } else if screen.contains("[a] approve ⊕") {
+            Some('a')
+        } else if screen.contains("[y] grant") {
+            Some('y')
+        } else if screen.contains("[t] take over") {
+            Some('t')
+        } else {
+            panic!("question {n} offers no known key:\n{screen}");
+        };
+        if let Some(k) = key {
+            tui.key(k);
+            sent.push(k);
+        }
+        last = n;
+        assert!(n < 300, "the session did not end");
+    }
+}
+
+/// Replays `dir`'s log with `extra` flags and checks that it reproduces the session's
+/// episodes and κ with every answer from the log.
+fn replay_reproduces(dir: &Path, extra: &[&str], answers: usize) {
+    let replayed = dir.with_extension("replay");
+    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(TASK)
+        .args(extra)
+        .args([
+            "--replay",
+            dir.join("feedback.jsonl").to_str().unwrap(),
+            "--out",
+            replayed.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains(&format!(
+            "replay: {answers} answer(s) from the log, 0 from the fallback, 0 unused"
+        )),
+        "{stdout}"
+    );
+    let (a, b) = (session(dir), session(&replayed));
+    assert_eq!(b["episodes"], a["episodes"]);
+    assert_eq!(b["kappa"], a["kappa"]);
+}
+
+#[test]
+fn silence_at_a_supervised_level_lets_the_agent_run_and_is_logged_replayed_and_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("timeout");
+    let mut args = TASK.to_vec();
+    args.extend(["--out", out.to_str().unwrap(), "--supervise-timeout", "0.5"]);
+    let mut tui = Tui::spawn(&args);
+    let (sent, countdown, _) = agree(&mut tui);
+    assert!(tui.wait_exit().success(), "{}", tui.contents());
+    assert!(countdown, "no countdown was shown");
+    assert!(!sent.contains(&'l'), "{sent:?}");
+
+    // Every supervised signal is a silent ∅; every record has the time of its question.
+    let log = read_log(&out);
+    let supervised: Vec<_> = log
+        .iter()
+        .filter(|r| r["kind"] == "signal" && r["level"] == "supervised")
+        .collect();
+    assert!(!supervised.is_empty());
+    for r in &supervised {
+        assert_eq!(
+            (&r["signal"], &r["timeout"]),
+            (&"none".into(), &true.into()),
+            "{r}"
+        );
+    }
+    for r in &log {
+        assert_eq!(r["v"], 3);
+        let (asked, time) = (r["asked"].as_str().unwrap(), r["time"].as_str().unwrap());
+        assert!(asked <= time, "{r}");
+    }
+    let s = session(&out);
+    assert_eq!(s["supervise_timeout"], 0.5);
+    assert_eq!(s["episodes"][0]["reached_goal"], true);
+    replay_reproduces(&out, &[], log.len());
+
+    // The report: a table on stdout and report.md.
+    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(["operate", "--report", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(stdout.starts_with(&md), "{stdout}");
+    let timeouts = supervised.len();
+    for expected in [
+        "## Questions per episode".to_string(),
+        "| episode | steps | questions | signals | timeouts |".to_string(),
+        format!(
+            "| 1       | {:<5} | {:<9} |",
+            s["episodes"][0]["steps"].as_array().unwrap().len(),
+            log.len()
+        ),
+        "## Signals per level".to_string(),
+        "| supervised |".to_string(),
+        "## κ changes".to_string(),
+    ] {
+        assert!(stdout.contains(&expected), "no {expected:?} in\n{stdout}");
+    }
+    assert!(stdout.contains(&format!(" {timeouts} ")), "{stdout}");
+
+    // A broken log is named by file and line.
+    let mut text = std::fs::read_to_string(out.join("feedback.jsonl")).unwrap();
+    text.push_str("{\"v\":3,\n");
+    std::fs::write(out.join("feedback.jsonl"), &text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(["operate", "--report", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let line = text.lines().count();
+    assert!(
+        stderr.starts_with(&format!(
+            "error: {}:{line}: not a feedback record",
+            out.join("feedback.jsonl").display()
+        )),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn batched_permissions_are_reviewed_at_the_episode_end_in_one_key_and_replayed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("batch");
+    let mut args = TASK.to_vec();
+    args.extend([
+        "--out",
+        out.to_str().unwrap(),
+        "--episodes",
+        "2",
+        "--supervise-timeout",
+        "0.3",
+        "--batch-permissions",
+    ]);
+    let mut tui = Tui::spawn(&args);
+    let (sent, _, review) = agree(&mut tui);
+    assert!(tui.wait_exit().success(), "{}", tui.contents());
+    assert!(review, "no review was shown");
+    // No permission question during the episodes: only the review's one key for all.
+    assert!(!sent.contains(&'y'), "{sent:?}");
+    eprintln!("keys for two d → a episodes, agreeing with everything: {sent:?}");
+
+    let log = read_log(&out);
+    let permissions: Vec<_> = log.iter().filter(|r| r["kind"] == "permission").collect();
+    assert!(!permissions.is_empty());
+    for p in &permissions {
+        assert_eq!(
+            (&p["step"], &p["granted"]),
+            (&serde_json::Value::Null, &true.into()),
+            "{p}"
+        );
+    }
+    let s = session(&out);
+    assert_eq!(s["batch_permissions"], true);
+    let first = &s["episodes"][0];
+    let deferred = first["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|st| st["permission"]["deferred"] == true)
+        .count();
+    let reviewed = first["review"].as_array().unwrap();
+    assert!(deferred >= 1 && reviewed.len() <= deferred, "{first}");
+    assert!(reviewed.iter().all(|r| r["granted"] == true));
+    // The grants are in κ for the second episode: κ differs from κ₀ at the end.
+    assert!(!s["kappa"].as_array().unwrap().is_empty());
+    replay_reproduces(&out, &["--episodes", "2", "--batch-permissions"], log.len());
+}

@@ -15,13 +15,17 @@
 //!   compared setting for setting.
 
 mod operator;
+pub mod report;
 mod session;
 pub mod view;
+pub mod words;
 
 pub use operator::{OperatorHuman, TerminalGuard};
+pub use report::SessionReport;
 pub use session::{
-    EpisodeRecord, KappaRecord, PermissionRecord, Session, SessionFile, SessionHuman,
-    SessionOptions, SessionOutcome, StepRecord, WarmStartRecord, write_session,
+    Deferred, EpisodeRecord, KappaRecord, PermissionRecord, ReviewHuman, ReviewRecord, Session,
+    SessionFile, SessionHuman, SessionOptions, SessionOutcome, StepRecord, WarmStartRecord,
+    write_session,
 };
 
 /// Why a session could not run.
@@ -42,6 +46,9 @@ pub enum OperatorError {
     /// The agent failed.
     #[error("{0}")]
     Agent(Box<cas_agent::AgentError>),
+    /// A file of a session directory is not what `cas operate` writes (file, line and field).
+    #[error("{0}")]
+    Invalid(String),
     /// A file could not be written, or the terminal could not be used.
     #[error("{path}: {source}")]
     Io {

@@ -1,13 +1,17 @@
 //! [`OperatorHuman`]: a person at the terminal as the human authority.
 
+use std::time::{Duration, Instant};
+
 use cas_agent::{EpisodeStart, Observer, Step, StepStart};
-use cas_autonomy::{Level, Mode};
+use cas_autonomy::{Level, LevelSet, Mode};
 use cas_domain::{ActionId, StateId};
 use cas_feedback::{Human, Signal};
 use ratatui::DefaultTerminal;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
 
+use crate::session::{Deferred, ReviewHuman};
 use crate::view::{Prompt, Scene, Screen, render};
+use crate::words;
 
 /// The terminal in raw mode on the alternate screen; restored when dropped (and by ratatui's
 /// panic hook on a panic), so every way out of a session leaves a usable terminal.
@@ -33,6 +37,14 @@ impl Drop for TerminalGuard {
     }
 }
 
+/// A batched review in progress: the list shown, and an answer for all the rest once the
+/// person gave one.
+struct Review {
+    items: Vec<Deferred>,
+    next: usize,
+    rest: Option<bool>,
+}
+
 /// A person at the terminal, answering through the keyboard.
 ///
 /// Implements [`Human`] by drawing the screen and waiting for a key inside `feedback` and
@@ -45,7 +57,15 @@ pub struct OperatorHuman<'a> {
     questions: usize,
     halt: Option<String>,
     started: bool,
+    supervise_timeout: Option<Duration>,
+    timed_out: bool,
+    /// V̄ of the episode-start plan, for the cost of a permission.
+    values: Vec<f64>,
+    review: Option<Review>,
 }
+
+/// How often the countdown is redrawn while a supervision timeout runs.
+const TICK: Duration = Duration::from_millis(100);
 
 impl<'a> OperatorHuman<'a> {
     /// An operator for `episodes` episodes of `scene`, drawing on `guard`'s terminal.
@@ -60,7 +80,18 @@ impl<'a> OperatorHuman<'a> {
             questions: 0,
             halt: None,
             started: false,
+            supervise_timeout: None,
+            timed_out: false,
+            values: Vec::new(),
+            review: None,
         }
+    }
+
+    /// The same operator, with silence at a supervised level taken as ∅ ("let it run") after
+    /// `timeout`: supervision that does not block. The countdown is on screen.
+    pub fn with_supervise_timeout(mut self, timeout: Option<Duration>) -> OperatorHuman<'a> {
+        self.supervise_timeout = timeout;
+        self
     }
 
     /// Questions asked so far (answered or quit).
@@ -78,21 +109,54 @@ impl<'a> OperatorHuman<'a> {
         }
     }
 
-    /// Shows `question` and waits for one of `keys` (or `q`, which halts: `None`).
-    fn ask(&mut self, question: String, keys: &[(char, &str)]) -> Option<char> {
+    /// Shows the question and waits for one of `keys` (or `q`, which halts: `None`). With a
+    /// `timeout`, silence answers `keys[0]` when it runs out, and the countdown is shown.
+    fn ask(
+        &mut self,
+        (question, details): (String, Vec<String>),
+        keys: &[(char, &str)],
+        timeout: Option<(Duration, &str)>,
+    ) -> Option<char> {
+        self.timed_out = false;
         if self.halt.is_some() {
             return None;
         }
         self.questions += 1;
+        let deadline = timeout.map(|(t, silence)| (Instant::now() + t, silence.to_string()));
         self.screen.prompt = Some(Prompt {
             number: self.questions,
             question,
+            details,
             keys: keys.iter().map(|&(k, w)| (k, w.to_string())).collect(),
+            countdown: None,
         });
         self.draw();
         let answer = loop {
             if self.halt.is_some() {
                 break None;
+            }
+            if let Some((at, silence)) = &deadline {
+                let left = at.saturating_duration_since(Instant::now());
+                if left.is_zero() {
+                    self.timed_out = true;
+                    break Some(keys[0].0);
+                }
+                let secs = left.as_secs() + u64::from(left.subsec_nanos() > 0);
+                let shown = Some((secs, silence.clone()));
+                if let Some(p) = &mut self.screen.prompt
+                    && p.countdown != shown
+                {
+                    p.countdown = shown;
+                    self.draw();
+                }
+                match event::poll(left.min(TICK)) {
+                    Ok(true) => {}
+                    Ok(false) => continue,
+                    Err(e) => {
+                        self.halt = Some(format!("cannot read the keyboard: {e}"));
+                        continue;
+                    }
+                }
             }
             match event::read() {
                 Ok(Event::Key(k)) if k.kind == KeyEventKind::Press => match k.code {
@@ -117,6 +181,142 @@ impl<'a> OperatorHuman<'a> {
             .at
             .map_or_else(|| "-".to_string(), |at| (at.step + 1).to_string())
     }
+
+    /// κ(s, a) as shown, before and after `change`.
+    fn kappa_change(
+        &self,
+        s: StateId,
+        a: ActionId,
+        change: impl Fn(LevelSet) -> LevelSet,
+    ) -> Option<(LevelSet, LevelSet)> {
+        let before = self.screen.kappa.as_ref()?.get(s, a)?;
+        Some((before, change(before)))
+    }
+
+    /// Q̄ of the asked and the current level at this step, under λ̂ and the episode-start plan.
+    fn costs(&self, a: ActionId, asked: Level, current: Level) -> Option<words::CostComparison> {
+        let world = self.scene.world.as_ref()?;
+        let (at, lambda, kappa) = (
+            self.screen.at?,
+            self.screen.lambda.as_ref()?,
+            self.screen.kappa.as_ref()?,
+        );
+        let q = cas_agent::explain::level_costs(
+            world,
+            kappa,
+            lambda,
+            &self.values,
+            (at.state, at.level_before),
+            a,
+        )?;
+        let finite = |l: Level| {
+            q.get(l.index())
+                .copied()
+                .flatten()
+                .filter(|x| x.is_finite())
+        };
+        Some(words::CostComparison {
+            asked: finite(asked)?,
+            current: finite(current)?,
+        })
+    }
+
+    /// A withdrawal leaves the manual levels where no level would be left (as the agent does).
+    fn after_withdrawal(&self, set: LevelSet, level: Level) -> LevelSet {
+        let left = set.without(level);
+        let manual = self.scene.levels.with_mode(Mode::Manual);
+        if !left.is_empty() {
+            left
+        } else if !manual.is_empty() {
+            manual
+        } else {
+            set
+        }
+    }
+
+    /// One item of a batched review: asked with the whole list on screen, unless the person
+    /// already answered for all the rest.
+    fn review_item(&mut self, s: StateId, a: ActionId, level: Level) -> Option<bool> {
+        let review = self.review.as_mut()?;
+        let k = review.next;
+        review.next += 1;
+        if let Some(all) = review.rest {
+            return Some(all);
+        }
+        let levels = self.scene.levels;
+        let dm = self.scene.dm;
+        let n = review.items.len();
+        let item = review.items.get(k).copied();
+        let mut details = vec![format!(
+            "The agent wanted {n} new level(s) this episode and acted at its planned level \
+             instead. A grant applies from the next episode: {}.",
+            words::for_the_person(levels.mode(level))
+        )];
+        for (i, d) in review.items.iter().enumerate() {
+            details.push(format!(
+                "{} {}. `{}` in {}, step {}: {} (was {})",
+                if i == k { '>' } else { ' ' },
+                i + 1,
+                dm.action_name(d.action),
+                dm.state_name(d.state),
+                d.step + 1,
+                levels.name(d.level),
+                levels.name(d.planned),
+            ));
+        }
+        // The map and the state pane show where the agent asked.
+        if let Some(d) = item {
+            self.screen.at = Some(StepStart {
+                step: d.step,
+                state: d.state,
+                level_before: d.level_before,
+                action: d.action,
+                planned_level: d.planned,
+            });
+            self.screen.level = None;
+        }
+        let question = format!(
+            "review {} of {n}: may the agent do `{}` in {} at {} from now on?",
+            k + 1,
+            dm.action_name(a),
+            dm.state_name(s),
+            levels.name(level)
+        );
+        let answer = self.ask(
+            (question, details),
+            &[
+                ('y', "grant"),
+                ('n', "refuse"),
+                ('a', "grant all left"),
+                ('r', "refuse all left"),
+            ],
+            None,
+        )?;
+        let granted = matches!(answer, 'y' | 'a');
+        if matches!(answer, 'a' | 'r')
+            && let Some(review) = &mut self.review
+        {
+            review.rest = Some(granted);
+        }
+        Some(granted)
+    }
+
+    fn note_permission(&mut self, s: StateId, a: ActionId, level: Level, granted: bool) {
+        let levels = self.scene.levels;
+        let line = format!(
+            "step {}: {} level {} for `{}` in {}",
+            self.step_label(),
+            if granted { "granted" } else { "refused" },
+            levels.name(level),
+            self.scene.dm.action_name(a),
+            self.scene.dm.state_name(s)
+        );
+        self.screen.note(line);
+        if granted && let Some(kappa) = &mut self.screen.kappa {
+            // Only for display: the agent keeps its own κ.
+            let _ = kappa.grant(s, a, level);
+        }
+    }
 }
 
 impl Human for OperatorHuman<'_> {
@@ -124,21 +324,24 @@ impl Human for OperatorHuman<'_> {
         let levels = self.scene.levels;
         let action = self.scene.dm.action_name(a).to_string();
         let state = self.scene.dm.state_name(s).to_string();
-        let (question, keys, signals) = match levels.mode(level) {
+        let (question, keys, signals, timeout) = match levels.mode(level) {
             Mode::Verified => (
-                format!("may the agent do `{action}` here itself? (verified)"),
+                words::verified(levels, &action, level),
                 [('a', "approve ⊕"), ('d', "disapprove ⊖")],
                 [Signal::Approve, Signal::Disapprove],
+                None,
             ),
             Mode::Supervised => (
-                format!("the agent does `{action}` while you watch (supervised)"),
+                words::supervised(levels, &action, level),
                 [('l', "let it run ∅"), ('o', "override ⊘")],
                 [Signal::None, Signal::Override],
+                self.supervise_timeout
+                    .map(|t| (t, "it goes on (∅, let it run)")),
             ),
             // The agent asks only at verified and supervised levels.
             Mode::Manual | Mode::Unsupervised => return Signal::None,
         };
-        let answer = self.ask(question, &keys);
+        let answer = self.ask(question, &keys, timeout);
         let signal = match answer {
             Some(k) if k == keys[0].0 => signals[0],
             Some(_) => signals[1],
@@ -146,10 +349,11 @@ impl Human for OperatorHuman<'_> {
         };
         if answer.is_some() {
             let line = format!(
-                "step {}: {} {} for `{action}` in {state} at {}",
+                "step {}: {} {}{} for `{action}` in {state} at {}",
                 self.step_label(),
                 signal.symbol(),
                 keys[usize::from(answer != Some(keys[0].0))].1,
+                if self.timed_out { " (no key)" } else { "" },
                 levels.name(level)
             );
             self.screen.note(line);
@@ -158,28 +362,28 @@ impl Human for OperatorHuman<'_> {
     }
 
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
+        if self.review.is_some() {
+            let granted = self.review_item(s, a, level);
+            if let Some(g) = granted {
+                self.note_permission(s, a, level, g);
+            }
+            return granted.unwrap_or(false);
+        }
         let levels = self.scene.levels;
         let action = self.scene.dm.action_name(a).to_string();
-        let state = self.scene.dm.state_name(s).to_string();
-        let answer = self.ask(
-            format!(
-                "the agent asks to do `{action}` here at level {} from now on",
-                levels.name(level)
-            ),
-            &[('y', "grant"), ('n', "refuse")],
+        let current = self.screen.at.map_or(level, |at| at.planned_level);
+        let question = words::permission(
+            levels,
+            &action,
+            level,
+            current,
+            self.kappa_change(s, a, |set| set.with(level)),
+            self.costs(a, level, current),
         );
+        let answer = self.ask(question, &[('y', "grant"), ('n', "refuse")], None);
         let granted = answer == Some('y');
         if answer.is_some() {
-            self.screen.note(format!(
-                "step {}: {} level {} for `{action}` in {state}",
-                self.step_label(),
-                if granted { "granted" } else { "refused" },
-                levels.name(level)
-            ));
-            if granted && let Some(kappa) = &mut self.screen.kappa {
-                // Only for display: the agent keeps its own κ.
-                let _ = kappa.grant(s, a, level);
-            }
+            self.note_permission(s, a, level, granted);
         }
         granted
     }
@@ -188,14 +392,17 @@ impl Human for OperatorHuman<'_> {
         let levels = self.scene.levels;
         let action = self.scene.dm.action_name(a).to_string();
         let state = self.scene.dm.state_name(s).to_string();
+        let question = words::withdrawal(
+            levels,
+            &action,
+            level,
+            signal.symbol(),
+            self.kappa_change(s, a, |set| self.after_withdrawal(set, level)),
+        );
         let answer = self.ask(
-            format!(
-                "you stopped `{action}` ({}) at level {}: may the agent still plan it here at \
-                 that level?",
-                signal.symbol(),
-                levels.name(level)
-            ),
+            question,
             &[('k', "keep the level"), ('w', "withdraw it")],
+            None,
         );
         let withdrawn = answer == Some('w');
         if answer.is_some() {
@@ -205,12 +412,13 @@ impl Human for OperatorHuman<'_> {
                 if withdrawn { "withdrew" } else { "kept" },
                 levels.name(level)
             ));
-            if withdrawn && let Some(kappa) = &mut self.screen.kappa {
+            if withdrawn
+                && let Some((_, after)) =
+                    self.kappa_change(s, a, |set| self.after_withdrawal(set, level))
+                && let Some(kappa) = &mut self.screen.kappa
+            {
                 // Only for display: the agent keeps its own κ.
-                let left = kappa.allowed(s, a).without(level);
-                if !left.is_empty() {
-                    let _ = kappa.set(s, a, left);
-                }
+                let _ = kappa.set(s, a, after);
             }
         }
         withdrawn
@@ -224,8 +432,10 @@ impl Observer for OperatorHuman<'_> {
             self.screen.episode += 1;
         }
         self.started = true;
+        self.review = None;
         self.screen.lambda = Some(start.lambda.clone());
         self.screen.kappa = Some(start.kappa.clone());
+        self.values.clone_from(&start.plan.values);
         self.screen.trail.clear();
         self.screen.at = None;
         self.screen.level = None;
@@ -246,11 +456,8 @@ impl Observer for OperatorHuman<'_> {
         self.screen.level = Some(level);
         if self.scene.levels.mode(level) == Mode::Manual {
             let action = self.scene.dm.action_name(at.action).to_string();
-            if self.ask(
-                format!("no autonomy: you do `{action}` for the agent"),
-                &[('t', "take over")],
-            ) == Some('t')
-            {
+            let question = words::manual(self.scene.levels, &action, level);
+            if self.ask(question, &[('t', "take over")], None) == Some('t') {
                 self.screen
                     .note(format!("step {}: you did `{action}`", at.step + 1));
             }
@@ -265,5 +472,28 @@ impl Observer for OperatorHuman<'_> {
 
     fn halt(&mut self) -> Option<String> {
         self.halt.clone()
+    }
+
+    fn answered_by_timeout(&mut self) -> bool {
+        self.timed_out
+    }
+}
+
+impl ReviewHuman for OperatorHuman<'_> {
+    fn review_started(&mut self, items: &[Deferred]) {
+        self.review = Some(Review {
+            items: items.to_vec(),
+            next: 0,
+            rest: None,
+        });
+        self.screen.note(format!(
+            "episode {} ends: review of {} request(s)",
+            self.screen.episode + 1,
+            items.len()
+        ));
+    }
+
+    fn review_finished(&mut self) {
+        self.review = None;
     }
 }

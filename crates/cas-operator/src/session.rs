@@ -34,6 +34,9 @@ pub struct SessionOptions {
     pub goal: Option<String>,
     /// AV: the location.
     pub location: Option<String>,
+    /// Defer the permission questions of gated exploration to one review at the end of each
+    /// episode ([`Session::batch_permissions`]).
+    pub batch_permissions: bool,
 }
 
 /// One agent and its world, ready to run episodes.
@@ -53,6 +56,11 @@ pub struct Session {
     pub seed: u64,
     /// Episodes to run.
     pub episodes: u32,
+    /// Whether gated exploration's permission questions wait for a review at the episode's
+    /// end: during the episode the agent acts at its planned level where it would have asked
+    /// (as after a refusal), and the person then answers every request in one list; a grant
+    /// joins κ before the next episode ([`Agent::answer_deferred_permission`]).
+    pub batch_permissions: bool,
 }
 
 impl Session {
@@ -104,6 +112,7 @@ impl Session {
             config,
             seed: options.seed.unwrap_or(seed),
             episodes: options.episodes.unwrap_or(1),
+            batch_permissions: options.batch_permissions,
         })
     }
 
@@ -134,10 +143,23 @@ impl Session {
         Ok((agent, warm))
     }
 
+    /// The world the agent acts in: the task's model and the bundle's ℒ, μ, ρ, τ, `cas.ron`.
+    pub fn world(&self) -> World<'_> {
+        World {
+            domain: &self.dm,
+            levels: self.bundle.levels(),
+            autonomy_cost: &self.bundle.levels.autonomy_cost,
+            human_cost: &self.bundle.feedback.human_cost,
+            human_transition: &self.bundle.feedback.human_transition,
+            cas_config: &self.bundle.cas,
+        }
+    }
+
     /// Runs the session's episodes with `human` (usually a [`cas_agent::LoggingHuman`];
     /// `set_episode` is called before each episode), seeded with [`Session::seed`]. A halt
     /// ([`Observer::halt`]: the operator quit, a replay ran out) ends the session normally,
-    /// with the halted episode's steps so far.
+    /// with the halted episode's steps so far. With [`Session::batch_permissions`], each
+    /// episode ends with the review of its deferred permission requests.
     ///
     /// # Errors
     /// An agent error other than a halt (the outcome so far is in the error's context only).
@@ -147,31 +169,30 @@ impl Session {
         human: &mut dyn SessionHuman,
     ) -> Result<SessionOutcome, OperatorError> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        let levels = self.bundle.levels();
-        let world = World {
-            domain: &self.dm,
-            levels,
-            autonomy_cost: &self.bundle.levels.autonomy_cost,
-            human_cost: &self.bundle.feedback.human_cost,
-            human_transition: &self.bundle.feedback.human_transition,
-            cas_config: &self.bundle.cas,
-        };
+        let world = self.world();
         let mut outcome = SessionOutcome::default();
         for episode in 0..self.episodes {
             human.begin_episode(0, episode);
             let mut tracker = Tracker {
                 inner: &mut *human,
                 steps: Vec::new(),
+                defer: self.batch_permissions,
+                at: None,
+                pending: Vec::new(),
             };
             let result = agent.run_episode_observed(&world, &mut tracker, &mut rng);
             let steps = std::mem::take(&mut tracker.steps);
+            let pending = std::mem::take(&mut tracker.pending);
             match result {
-                Ok(log) => outcome.episodes.push(self.episode_record(
-                    episode,
-                    &log.steps,
-                    log.truncated,
-                    None,
-                )),
+                Ok(log) => {
+                    let mut record = self.episode_record(episode, &log.steps, log.truncated, None);
+                    let halt = self.review(agent, human, episode, &pending, &mut record)?;
+                    outcome.episodes.push(record);
+                    if let Some(reason) = halt {
+                        outcome.halted = Some(reason);
+                        break;
+                    }
+                }
                 Err(AgentError::Halted { reason }) => {
                     outcome.episodes.push(self.episode_record(
                         episode,
@@ -187,6 +208,47 @@ impl Session {
         }
         outcome.kappa = self.kappa_changes(agent.kappa());
         Ok(outcome)
+    }
+
+    /// The review of an episode's deferred permission requests: each asked of `human` in
+    /// order (with no step: the review comes after the last one), each answer applied to the
+    /// agent and recorded in `record`. Returns the reason of a halt (the answer given with it
+    /// is not applied).
+    fn review(
+        &self,
+        agent: &mut Agent,
+        human: &mut dyn SessionHuman,
+        episode: u32,
+        pending: &[Deferred],
+        record: &mut EpisodeRecord,
+    ) -> Result<Option<String>, OperatorError> {
+        if pending.is_empty() {
+            return Ok(None);
+        }
+        let levels = self.bundle.levels();
+        // Resets the log's step: the review's answers belong to the episode, after its end.
+        human.begin_episode(0, episode);
+        human.review_started(pending);
+        let mut halt = None;
+        for d in pending {
+            let granted = human.permit(d.state, d.action, d.level);
+            if let Some(reason) = human.halt() {
+                halt = Some(reason);
+                break;
+            }
+            agent
+                .answer_deferred_permission(d.state, d.action, d.level, granted)
+                .map_err(|e| OperatorError::Agent(Box::new(e)))?;
+            record.review.push(ReviewRecord {
+                step: d.step,
+                state: self.dm.state_name(d.state).to_string(),
+                action: self.dm.action_name(d.action).to_string(),
+                level: levels.name(d.level).to_string(),
+                granted,
+            });
+        }
+        human.review_finished();
+        Ok(halt)
     }
 
     fn episode_record(
@@ -212,6 +274,7 @@ impl Session {
                     permission: s.permission.map(|(l, granted)| PermissionRecord {
                         level: level(l),
                         granted,
+                        deferred: self.batch_permissions && !granted,
                     }),
                     cost: s.cost,
                     next_state: dm.state_name(s.next_state).to_string(),
@@ -221,6 +284,7 @@ impl Session {
             reached_goal: steps.last().is_some_and(|s| dm.is_goal(s.next_state)),
             truncated,
             halted: halted.map(str::to_string),
+            review: Vec::new(),
         }
     }
 
@@ -266,23 +330,78 @@ fn task_model(
         .map_err(OperatorError::Task)
 }
 
+/// A permission request of gated exploration deferred to the episode's review.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Deferred {
+    /// The step it was asked at.
+    pub step: usize,
+    /// The level of the step before (the level part of the CAS state it was asked in).
+    pub level_before: Level,
+    /// The domain state.
+    pub state: StateId,
+    /// The domain action.
+    pub action: ActionId,
+    /// The level asked for.
+    pub level: Level,
+    /// The level the agent acted at instead (the plan's).
+    pub planned: Level,
+}
+
+/// A human that can be shown the review of deferred permission requests before it is asked
+/// them one by one ([`Human::permit`]). The defaults show nothing.
+pub trait ReviewHuman: ObservedHuman {
+    /// The review of `items` starts; `permit` follows for each, in order.
+    fn review_started(&mut self, items: &[Deferred]) {
+        let _ = items;
+    }
+
+    /// The review is over.
+    fn review_finished(&mut self) {}
+}
+
+impl ReviewHuman for cas_agent::ReplayHuman<'_> {}
+
+impl ReviewHuman for cas_feedback::HumanTruth {}
+
 /// A human a session can run: an [`ObservedHuman`] told where each episode starts
-/// ([`cas_agent::LoggingHuman::set_episode`]).
+/// ([`cas_agent::LoggingHuman::set_episode`]) and when a review of deferred permissions
+/// starts and ends.
 pub trait SessionHuman: ObservedHuman {
     /// Episode `episode` of trial `trial` starts.
     fn begin_episode(&mut self, trial: u32, episode: u32);
+
+    /// As [`ReviewHuman::review_started`].
+    fn review_started(&mut self, items: &[Deferred]);
+
+    /// As [`ReviewHuman::review_finished`].
+    fn review_finished(&mut self);
 }
 
-impl<H: ObservedHuman> SessionHuman for cas_agent::LoggingHuman<'_, H> {
+impl<H: ReviewHuman> SessionHuman for cas_agent::LoggingHuman<'_, H> {
     fn begin_episode(&mut self, trial: u32, episode: u32) {
         self.set_episode(trial, episode);
     }
+
+    fn review_started(&mut self, items: &[Deferred]) {
+        self.inner_mut().review_started(items);
+    }
+
+    fn review_finished(&mut self) {
+        self.inner_mut().review_finished();
+    }
 }
 
-/// Keeps the steps of an episode, so a halted episode's steps are not lost.
+/// Keeps the steps of an episode, so a halted episode's steps are not lost, and, when
+/// `defer`, answers gated exploration's permission requests with "not now" (false) and keeps
+/// them for the review.
 struct Tracker<'h> {
     inner: &'h mut dyn SessionHuman,
     steps: Vec<Step>,
+    defer: bool,
+    /// The step being taken (`None` outside steps, e.g. in the authors' κ update, whose
+    /// permissions are never deferred).
+    at: Option<StepStart>,
+    pending: Vec<Deferred>,
 }
 
 impl Human for Tracker<'_> {
@@ -291,6 +410,26 @@ impl Human for Tracker<'_> {
     }
 
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
+        if self.defer
+            && let Some(at) = self.at
+        {
+            let d = Deferred {
+                step: at.step,
+                level_before: at.level_before,
+                state: s,
+                action: a,
+                level,
+                planned: at.planned_level,
+            };
+            if !self
+                .pending
+                .iter()
+                .any(|p| (p.state, p.action, p.level) == (s, a, level))
+            {
+                self.pending.push(d);
+            }
+            return false;
+        }
         self.inner.permit(s, a, level)
     }
 
@@ -305,6 +444,7 @@ impl Observer for Tracker<'_> {
     }
 
     fn step_started(&mut self, at: &StepStart) {
+        self.at = Some(*at);
         self.inner.step_started(at);
     }
 
@@ -318,17 +458,41 @@ impl Observer for Tracker<'_> {
     }
 
     fn kappa_update_started(&mut self) {
+        self.at = None;
         self.inner.kappa_update_started();
     }
 
     fn halt(&mut self) -> Option<String> {
         self.inner.halt()
     }
+
+    fn answered_by_timeout(&mut self) -> bool {
+        self.inner.answered_by_timeout()
+    }
 }
 
 /// A permission asked at a step.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PermissionRecord {
+    /// The level asked for.
+    pub level: String,
+    /// The answer.
+    pub granted: bool,
+    /// Whether the question waited for the episode's review (`granted` is then false: the
+    /// agent acted at its planned level; the answer is in [`EpisodeRecord::review`]).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub deferred: bool,
+}
+
+/// One answer of an episode's review of deferred permission requests.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReviewRecord {
+    /// The step the agent asked at.
+    pub step: usize,
+    /// The state.
+    pub state: String,
+    /// The action.
+    pub action: String,
     /// The level asked for.
     pub level: String,
     /// The answer.
@@ -371,6 +535,10 @@ pub struct EpisodeRecord {
     pub truncated: bool,
     /// Why the episode was halted, if it was.
     pub halted: Option<String>,
+    /// The review of the deferred permission requests at the episode's end (batched
+    /// permissions only; omitted when empty).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub review: Vec<ReviewRecord>,
 }
 
 /// κ(s, a) where it differs from κ₀.
@@ -410,6 +578,10 @@ pub struct SessionFile<'a> {
     pub seed: u64,
     /// `operator`, `replay` or `simulated`.
     pub human: &'a str,
+    /// Seconds of silence after which a supervised question is answered ∅, if set.
+    pub supervise_timeout: Option<f64>,
+    /// Whether permission requests waited for a review at each episode's end.
+    pub batch_permissions: bool,
     /// The feedback log written (relative to the session directory).
     pub feedback_log: &'a str,
     /// Records written to it in this session.

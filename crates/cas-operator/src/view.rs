@@ -1,10 +1,15 @@
 //! The operator's screen as a pure function of what the operator knows ([`Screen`]), drawn
 //! with ratatui: a title, the domain's map (campus) or scene (AV road), the state and the agent's
-//! intention, the question and its keys, and the last answers.
+//! intention, the question in plain words with its keys (and the countdown of a supervision
+//! timeout), a legend of the picture's glyphs, and the last answers.
+//!
+//! Everything that depends on the kind of [`Picture`] is in one function per concern
+//! (`world_lines`, `world_width`, `world_title`, [`legend_lines`]), so a new kind of picture
+//! is one more arm in each.
 
 use std::collections::VecDeque;
 
-use cas_agent::StepStart;
+use cas_agent::{StepStart, World};
 use cas_autonomy::{AutonomyProfile, Level, Levels, Mode};
 use cas_domain::{DomainModel, StateId};
 use cas_experiment::{Picture, TaskDomain};
@@ -24,6 +29,9 @@ pub struct Scene<'a> {
     pub dm: &'a DomainModel,
     /// ℒ.
     pub levels: &'a Levels,
+    /// μ, ρ, τ and `cas.ron` of the session, to put a cost on a permission question
+    /// ([`cas_agent::explain::level_costs`]); `None` shows no cost.
+    pub world: Option<World<'a>>,
 }
 
 /// A question waiting for a key.
@@ -32,10 +40,15 @@ pub struct Prompt {
     /// The question's number in the session, from 1 (so a reader of the screen can tell one
     /// question from the next).
     pub number: usize,
-    /// The question.
+    /// The question, in one line.
     pub question: String,
+    /// What the answers mean for the person, in plain words, one line each.
+    pub details: Vec<String>,
     /// The keys that answer it and what each means (`q` is always added).
     pub keys: Vec<(char, String)>,
+    /// Seconds left before silence answers for the person (the supervision timeout), and
+    /// what silence means.
+    pub countdown: Option<(u64, String)>,
 }
 
 /// What the operator is shown.
@@ -163,6 +176,44 @@ fn world_lines(scene: &Scene<'_>, screen: &Screen, area: Rect) -> Vec<Line<'stat
     }
 }
 
+/// The left pane's title.
+fn world_title(scene: &Scene<'_>) -> &'static str {
+    match scene.domain.picture() {
+        Picture::Map(_) => " map ",
+        Picture::Scene { title, .. } => title,
+    }
+}
+
+/// The legend of the left pane: the marks the operator draws over a map (the agent, the goal,
+/// the trail), then the domain's own glyphs ([`TaskDomain::legend`]).
+pub fn legend_lines(scene: &Scene<'_>) -> Vec<String> {
+    let overlay: &[(&str, &str)] = match scene.domain.picture() {
+        Picture::Map(_) => &[
+            ("@", "the agent"),
+            ("G", "the goal"),
+            ("*", "visited this episode"),
+        ],
+        Picture::Scene { .. } => &[],
+    };
+    let entries: Vec<(&str, &str)> = overlay
+        .iter()
+        .copied()
+        .chain(scene.domain.legend())
+        .collect();
+    let width = entries
+        .iter()
+        .map(|(g, _)| g.chars().count())
+        .max()
+        .unwrap_or(0);
+    entries
+        .iter()
+        .map(|(glyph, meaning)| {
+            let pad = width - glyph.chars().count();
+            format!("{glyph}{}  {meaning}", " ".repeat(pad))
+        })
+        .collect()
+}
+
 /// The width the left pane needs (with its border).
 fn world_width(scene: &Scene<'_>) -> u16 {
     match scene.domain.picture() {
@@ -251,13 +302,21 @@ fn info_lines(scene: &Scene<'_>, screen: &Screen) -> Vec<Line<'static>> {
                     .fg(Color::Yellow)
                     .add_modifier(Modifier::BOLD),
             )));
+            // The keys first, so they stay in view when the explanation is long.
             let keys: Vec<String> = p
                 .keys
                 .iter()
                 .map(|(k, what)| format!("[{k}] {what}"))
                 .chain(std::iter::once("[q] quit".to_string()))
                 .collect();
-            out.push(Line::from(keys.join("   ")));
+            out.push(Line::from(Span::styled(keys.join("   "), bold)));
+            if let Some((secs, silence)) = &p.countdown {
+                out.push(Line::from(Span::styled(
+                    format!("No key in {secs} s: {silence}"),
+                    Style::default().fg(Color::Cyan),
+                )));
+            }
+            out.extend(p.details.iter().map(|d| Line::from(d.clone())));
         }
         None => out.push(Line::from(match levels.mode(level) {
             Mode::Unsupervised => "The agent acts on its own.",
@@ -293,20 +352,30 @@ pub fn render(frame: &mut Frame<'_>, scene: &Scene<'_>, screen: &Screen) {
     let [left, right] =
         Layout::horizontal([Constraint::Length(world_width(scene)), Constraint::Min(30)])
             .areas(body);
-    let world_title = match scene.domain.picture() {
-        Picture::Map(_) => " map ",
-        Picture::Scene { title, .. } => title,
-    };
     frame.render_widget(
-        Paragraph::new(world_lines(scene, screen, left))
-            .block(Block::default().borders(Borders::ALL).title(world_title)),
+        Paragraph::new(world_lines(scene, screen, left)).block(
+            Block::default()
+                .borders(Borders::ALL)
+                .title(world_title(scene)),
+        ),
         left,
     );
+    let legend = legend_lines(scene);
+    let [info, legend_area] = Layout::vertical([
+        Constraint::Min(8),
+        Constraint::Length(u16::try_from(legend.len() + 2).unwrap_or(u16::MAX)),
+    ])
+    .areas(right);
     frame.render_widget(
         Paragraph::new(info_lines(scene, screen))
             .wrap(Wrap { trim: false })
             .block(Block::default().borders(Borders::ALL).title(" agent ")),
-        right,
+        info,
+    );
+    frame.render_widget(
+        Paragraph::new(legend.into_iter().map(Line::from).collect::<Vec<_>>())
+            .block(Block::default().borders(Borders::ALL).title(" legend ")),
+        legend_area,
     );
     let lines: Vec<Line<'static>> = screen
         .history

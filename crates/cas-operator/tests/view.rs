@@ -40,6 +40,7 @@ fn the_campus_map_shows_the_agent_the_goal_and_the_trail() {
         domain: bundle.domain.as_ref(),
         dm: &dm,
         levels: bundle.levels(),
+        world: None,
     };
     let d = c.room_state("d").unwrap();
     let west = c.states_at(6, 4).next().unwrap();
@@ -79,7 +80,9 @@ fn the_screen_shows_the_state_the_plan_lambda_kappa_and_the_keys() {
         prompt: Some(Prompt {
             number: 7,
             question: "may the agent do it?".into(),
+            details: vec!["Approve: it does it now.".into()],
             keys: vec![('a', "approve ⊕".into()), ('d', "disapprove ⊖".into())],
+            countdown: Some((4, "it goes on".into())),
         }),
         ..Screen::default()
     };
@@ -88,6 +91,7 @@ fn the_screen_shows_the_state_the_plan_lambda_kappa_and_the_keys() {
         domain: bundle.domain.as_ref(),
         dm: &dm,
         levels,
+        world: None,
     };
     let text = draw(&scene, &screen, 110, 46);
     for expected in [
@@ -98,8 +102,13 @@ fn the_screen_shows_the_state_the_plan_lambda_kappa_and_the_keys() {
         "Acting at  verified (Verified)",
         "λ̂          ⊕ 0.80  ⊖ 0.20",
         "Question 7: may the agent do it?",
+        "Approve: it does it now.",
         "[a] approve ⊕   [d] disapprove ⊖   [q] quit",
+        "No key in 4 s: it goes on",
         "step 4: granted",
+        " legend ",
+        "@    the agent",
+        "+    a door",
     ] {
         assert!(text.contains(expected), "no {expected:?} in\n{text}");
     }
@@ -123,10 +132,19 @@ fn the_av_pane_is_the_road_scene() {
         domain: bundle.domain.as_ref(),
         dm: &dm,
         levels: bundle.levels(),
+        world: None,
     };
     let text = draw(&scene, &screen, 110, 30);
     assert!(text.contains(" road "), "{text}");
     for line in av.scene(s).lines() {
         assert!(text.contains(line.trim_end()), "no {line:?} in\n{text}");
     }
+    // The legend explains the road's symbols; a scene has no map marks.
+    for expected in [
+        "?           the lane unseen",
+        "W           one that waits for the AV",
+    ] {
+        assert!(text.contains(expected), "no {expected:?} in\n{text}");
+    }
+    assert!(!text.contains("visited this episode"), "{text}");
 }
