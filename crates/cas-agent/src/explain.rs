@@ -40,3 +40,10 @@ pub fn level_costs(
             .collect(),
     )
 }
+
+/// Whether an override (⊘) hands the step to the human, who completes it as τ says (Eq. 1,
+/// `HumanTakesOver`), rather than stopping the agent where it is (`StopInPlace`): what a
+/// person overriding is told will happen.
+pub fn override_hands_over(world: &World<'_>) -> bool {
+    world.cas_config.override_effect == cas_compose::OverrideEffect::HumanTakesOver
+}

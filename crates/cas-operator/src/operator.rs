@@ -123,12 +123,15 @@ impl<'a> OperatorHuman<'a> {
         }
         self.questions += 1;
         let deadline = timeout.map(|(t, silence)| (Instant::now() + t, silence.to_string()));
+        // Whole seconds left, rounded up, so the countdown never shows 0 before it ends.
+        let secs_left = |left: Duration| left.as_secs() + u64::from(left.subsec_nanos() > 0);
         self.screen.prompt = Some(Prompt {
             number: self.questions,
             question,
             details,
             keys: keys.iter().map(|&(k, w)| (k, w.to_string())).collect(),
-            countdown: None,
+            // Shown with the question's first drawing, not a tick later.
+            countdown: timeout.map(|(t, silence)| (secs_left(t), silence.to_string())),
         });
         self.draw();
         let answer = loop {
@@ -141,8 +144,7 @@ impl<'a> OperatorHuman<'a> {
                     self.timed_out = true;
                     break Some(keys[0].0);
                 }
-                let secs = left.as_secs() + u64::from(left.subsec_nanos() > 0);
-                let shown = Some((secs, silence.clone()));
+                let shown = Some((secs_left(left), silence.clone()));
                 if let Some(p) = &mut self.screen.prompt
                     && p.countdown != shown
                 {
@@ -191,6 +193,15 @@ impl<'a> OperatorHuman<'a> {
     ) -> Option<(LevelSet, LevelSet)> {
         let before = self.screen.kappa.as_ref()?.get(s, a)?;
         Some((before, change(before)))
+    }
+
+    /// Whether an override hands the step to the person (the bundled domains' Eq. 1); without
+    /// the session's world, as Eq. 1 says.
+    fn takes_over(&self) -> bool {
+        self.scene
+            .world
+            .as_ref()
+            .is_none_or(cas_agent::explain::override_hands_over)
     }
 
     /// Q̄ of the asked and the current level at this step, under λ̂ and the episode-start plan.
@@ -332,7 +343,7 @@ impl Human for OperatorHuman<'_> {
                 None,
             ),
             Mode::Supervised => (
-                words::supervised(levels, &action, level),
+                words::supervised(levels, &action, level, self.takes_over()),
                 [('l', "let it run ∅"), ('o', "override ⊘")],
                 [Signal::None, Signal::Override],
                 self.supervise_timeout

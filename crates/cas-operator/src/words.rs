@@ -110,11 +110,13 @@ pub fn verified(
     )
 }
 
-/// The supervised question.
+/// The supervised question; `takes_over` is whether an override hands the step to the person
+/// (Eq. 1, `HumanTakesOver`) rather than stopping the agent in place.
 pub fn supervised(
     levels: &Levels,
     action: &str,
     level: cas_autonomy::Level,
+    takes_over: bool,
 ) -> (String, Vec<String>) {
     (
         format!(
@@ -123,7 +125,11 @@ pub fn supervised(
         ),
         vec![
             "Let it run: it goes on.".to_string(),
-            "Override: you stop it and take over.".to_string(),
+            if takes_over {
+                "Override: you stop it and take over.".to_string()
+            } else {
+                "Override: you stop it where it is; it plans another way.".to_string()
+            },
         ],
     )
 }
@@ -200,6 +206,15 @@ mod tests {
         assert!(details[3].starts_with("κ(s, a) {"), "{details:?}");
         let (down, _) = permission(&levels, "west", Level::new(0), v, None, None);
         assert!(down.contains("less autonomy"), "{down}");
+    }
+
+    #[test]
+    fn an_override_says_whether_the_person_takes_over() {
+        let levels = Levels::paper();
+        let (_, eq1) = supervised(&levels, "west", Level::new(2), true);
+        let (_, stop) = supervised(&levels, "west", Level::new(2), false);
+        assert_eq!(eq1[1], "Override: you stop it and take over.");
+        assert!(stop[1].contains("where it is"), "{stop:?}");
     }
 
     #[test]

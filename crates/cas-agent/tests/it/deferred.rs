@@ -102,7 +102,5 @@ fn the_level_costs_at_the_plans_choice_are_its_value() {
     let at = q[l.index()].unwrap();
     assert!((at - v).abs() <= 1e-4 * (1.0 + v.abs()), "{at} vs {v}");
     // Values of another model are refused, not read out of bounds.
-    assert!(
-        level_costs(&world, &plan.kappa, &lambda, &plan.values[1..], (s0, l), a).is_none()
-    );
+    assert!(level_costs(&world, &plan.kappa, &lambda, &plan.values[1..], (s0, l), a).is_none());
 }
