@@ -651,7 +651,8 @@ impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
             answer,
         );
         record.asked = Some(asked);
-        record.timeout = self.inner.answered_by_timeout();
+        // Only a signal can be silence; a stale flag must not make the log unreadable.
+        record.timeout = matches!(answer, Answer::Signal(_)) && self.inner.answered_by_timeout();
         if let Err(e) = self.writer.write(&record) {
             self.failed = Some(format!("cannot write the feedback log: {e}"));
         }

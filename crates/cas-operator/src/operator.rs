@@ -373,6 +373,8 @@ impl Human for OperatorHuman<'_> {
     }
 
     fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
+        // A review answered for all the rest asks nothing, so no timeout can have answered.
+        self.timed_out = false;
         if self.review.is_some() {
             let granted = self.review_item(s, a, level);
             if let Some(g) = granted {
