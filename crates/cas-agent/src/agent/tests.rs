@@ -845,10 +845,12 @@ impl DoorBelief {
                     &self.exec,
                     &mut r,
                     scope,
-                    self.s_bar(),
-                    open,
-                    f.level("verified"),
-                    allowed,
+                    LevelAt {
+                        s_bar: self.s_bar(),
+                        a: open,
+                        l: f.level("verified"),
+                        allowed,
+                    },
                 )
             })
             .count();
