@@ -506,21 +506,16 @@ fn write_settings(s: &mut String, settings: &RunSettings) {
     }
 }
 
-/// Renders `summary.md` for `aggregate` beside `paper`'s values, with the run's `settings`.
-/// Deterministic: numbers are printed with one decimal (`{:.1}`), costs with two.
-pub fn render_summary(
+/// The title, the trials counted and missing, how to read the values, and the run's settings.
+fn write_header(
+    s: &mut String,
     aggregate: &Aggregate,
     paper: &PaperReference,
     settings: &RunSettings,
-) -> String {
-    let mut s = String::new();
-    let m = &aggregate.metrics;
+) {
     let last = aggregate.last_episode();
     let n_trials = aggregate.trials.len();
     let indices: Vec<u32> = aggregate.trials.iter().map(|t| t.index).collect();
-    let levels = &aggregate.levels;
-    let table1 = levels.len() == 4 && !paper.actions_per_level.is_empty();
-
     let _ = writeln!(s, "# {}: summary\n", paper.experiment);
     let _ = writeln!(
         s,
@@ -566,9 +561,20 @@ pub fn render_summary(
         );
     }
 
-    write_settings(&mut s, settings);
+    write_settings(s, settings);
+}
 
-    // Percent of actions per level.
+/// Percent of actions per level (Table 1), mean over trials and the first trial.
+fn write_actions_per_level(
+    s: &mut String,
+    aggregate: &Aggregate,
+    paper: &PaperReference,
+    settings: &RunSettings,
+) {
+    let m = &aggregate.metrics;
+    let last = aggregate.last_episode();
+    let levels = &aggregate.levels;
+    let table1 = levels.len() == 4 && !paper.actions_per_level.is_empty();
     let points = checkpoints(last);
     let _ = writeln!(s, "\n## Percent of actions per level\n");
     let _ = writeln!(
@@ -636,12 +642,19 @@ pub fn render_summary(
         let _ = writeln!(s, "| {e} | {} |", cells.join(" | "));
     }
     if table1 {
-        write_note(&mut s, paper.notes.actions_per_level.as_ref(), settings);
+        write_note(s, paper.notes.actions_per_level.as_ref(), settings);
     }
+}
 
-    write_expected_cost(&mut s, aggregate, paper, settings);
-
-    // Level-optimality.
+/// Level-optimality at the last episode per subset, beside the paper's claims, and the steps taken at competence.
+fn write_level_optimality(
+    s: &mut String,
+    aggregate: &Aggregate,
+    paper: &PaperReference,
+    settings: &RunSettings,
+) {
+    let m = &aggregate.metrics;
+    let last = aggregate.last_episode();
     let _ = writeln!(s, "\n## Level-optimality at the last episode ({last})\n");
     let _ = writeln!(
         s,
@@ -695,10 +708,19 @@ pub fn render_summary(
         );
     }
     if !paper.level_optimality.is_empty() {
-        write_note(&mut s, paper.notes.level_optimality.as_ref(), settings);
+        write_note(s, paper.notes.level_optimality.as_ref(), settings);
     }
+}
 
-    // Signals.
+/// The feedback signals, counted both ways, beside the paper's.
+fn write_signals(
+    s: &mut String,
+    aggregate: &Aggregate,
+    paper: &PaperReference,
+    settings: &RunSettings,
+) {
+    let m = &aggregate.metrics;
+    let last = aggregate.last_episode();
     let _ = writeln!(s, "\n## Feedback signals\n");
     if let (Some(total), Some(all)) = (m.cumulative_signals.last(), m.cumulative_signals_all.last())
     {
@@ -730,10 +752,18 @@ pub fn render_summary(
         }
     }
     if paper.total_signals.is_some() {
-        write_note(&mut s, paper.notes.signals.as_ref(), settings);
+        write_note(s, paper.notes.signals.as_ref(), settings);
     }
+}
 
-    // Truncation.
+/// How many episodes hit the step cap.
+fn write_truncation(
+    s: &mut String,
+    aggregate: &Aggregate,
+    _paper: &PaperReference,
+    _settings: &RunSettings,
+) {
+    let n_trials = aggregate.trials.len();
     let truncated: u64 = aggregate.trials.iter().map(|t| t.truncated).sum();
     let episodes: u64 = aggregate.trials.iter().map(|t| u64::from(t.episodes)).sum();
     let _ = writeln!(s, "\n## Truncated episodes\n");
@@ -752,8 +782,15 @@ pub fn render_summary(
     } else {
         let _ = writeln!(s, " ({}).", per_trial.join(", "));
     }
+}
 
-    // Policy maps.
+/// The policy maps, or why there are none.
+fn write_policy_maps(
+    s: &mut String,
+    aggregate: &Aggregate,
+    _paper: &PaperReference,
+    _settings: &RunSettings,
+) {
     let p = &aggregate.policy;
     let _ = writeln!(s, "\n## Policy maps\n");
     match p.grid {
@@ -785,6 +822,23 @@ pub fn render_summary(
             );
         }
     }
+}
+
+/// Renders `summary.md` for `aggregate` beside `paper`'s values, with the run's `settings`.
+/// Deterministic: numbers are printed with one decimal (`{:.1}`), costs with two.
+pub fn render_summary(
+    aggregate: &Aggregate,
+    paper: &PaperReference,
+    settings: &RunSettings,
+) -> String {
+    let mut s = String::new();
+    write_header(&mut s, aggregate, paper, settings);
+    write_actions_per_level(&mut s, aggregate, paper, settings);
+    write_expected_cost(&mut s, aggregate, paper, settings);
+    write_level_optimality(&mut s, aggregate, paper, settings);
+    write_signals(&mut s, aggregate, paper, settings);
+    write_truncation(&mut s, aggregate, paper, settings);
+    write_policy_maps(&mut s, aggregate, paper, settings);
     s
 }
 
