@@ -56,6 +56,7 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
         "cas-feedback" => &["cas-domain", "cas-autonomy"],
         "cas-compose" => &["cas-domain", "cas-autonomy", "cas-feedback"],
         "cas-campus" | "cas-av" => &["cas-ssp", "cas-domain"],
+        "cas-generic" => &["cas-domain"],
         "cas-agent" => &[
             "cas-domain",
             "cas-autonomy",
@@ -73,6 +74,7 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
             "cas-solver",
             "cas-campus",
             "cas-av",
+            "cas-generic",
             "cas-agent",
             "cas-report",
         ],
@@ -129,6 +131,7 @@ fn model_crates_depend_on_no_numerics_or_randomness() {
         "cas-compose",
         "cas-campus",
         "cas-av",
+        "cas-generic",
     ] {
         let deps = &all[krate];
         for forbidden in ["faer", "rayon", "rand", "rand_distr", "rand_chacha"] {

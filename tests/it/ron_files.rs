@@ -3,7 +3,8 @@
 //! * [`every_ron_file_in_the_repository_loads`]: each `*.ron` file (outside `target/`, `.git/`, `tests/corpus/`
 //!   and `results/`) is either part of a domain directory (loaded with
 //!   `cas_experiment::DomainBundle::load_dir`) or an experiment spec in `domains/experiments/`
-//!   (loaded with `cas_experiment::LoadedSpec::resolve`, then its domain). Any other `.ron`
+//!   or a domain directory's `experiment.ron` (as `cas new` writes; loaded with
+//!   `cas_experiment::LoadedSpec::resolve`, then its domain). Any other `.ron`
 //!   file fails the test: a new kind of file must be given a loader here on purpose.
 //! * [`every_ron_example_in_the_docs_parses`]: each ```` ```ron ```` block of `docs/*.md` and
 //!   `crates/*/README.md` is loaded with the schema its first comment line or nearest
@@ -23,6 +24,7 @@ use cas_domain::{DomainModel, FileError, SourceFile};
 use cas_experiment::bundle::DOMAIN_FILES;
 use cas_experiment::{DomainBundle, LoadedSpec, SpecOrigin};
 use cas_feedback::{FeedbackConfig, HumanTruth};
+use cas_generic::Generic;
 
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -75,7 +77,8 @@ fn every_ron_file_in_the_repository_loads() {
     let experiments = root.join("domains").join("experiments");
 
     // Rule 1: a directory holding `domain.ron` is a domain directory; its six files are loaded
-    // together. Rule 2: a file directly in domains/experiments/ is an experiment spec.
+    // together. Rule 2: a file directly in domains/experiments/ is an experiment spec, and so
+    // is a domain directory's `experiment.ron` (the spec it carries, as `cas new` writes one).
     let domain_dirs: BTreeSet<PathBuf> = files
         .iter()
         .filter(|p| p.file_name().is_some_and(|n| n == "domain.ron"))
@@ -83,7 +86,11 @@ fn every_ron_file_in_the_repository_loads() {
         .collect();
     let specs: Vec<&PathBuf> = files
         .iter()
-        .filter(|p| p.parent() == Some(experiments.as_path()))
+        .filter(|p| {
+            p.parent() == Some(experiments.as_path())
+                || (p.file_name().is_some_and(|n| n == "experiment.ron")
+                    && p.parent().is_some_and(|d| domain_dirs.contains(d)))
+        })
         .collect();
 
     let mut failures = Vec::new();
@@ -137,7 +144,8 @@ fn every_ron_file_in_the_repository_loads() {
         if !covered.contains(file) {
             failures.push(format!(
                 "{}: a .ron file that is neither part of a domain directory nor an experiment \
-                 spec in domains/experiments/; give it a loader in tests/it/ron_files.rs",
+                 spec (in domains/experiments/, or a domain directory's experiment.ron); give \
+                 it a loader in tests/it/ron_files.rs",
                 rel(&root, file)
             ));
         }
@@ -150,8 +158,8 @@ fn every_ron_file_in_the_repository_loads() {
         failures.join("\n\n")
     );
     assert!(
-        domain_dirs.len() >= 2,
-        "expected at least 2 domain directories (campus, av-passing), found {:?}",
+        domain_dirs.len() >= 3,
+        "expected at least 3 domain directories (campus, av-passing, examples/five-state), found {:?}",
         domain_dirs
     );
     assert!(
@@ -338,7 +346,8 @@ impl Context {
             Kind::Cas => CasConfig::load(src, lv).map(drop).map_err(all),
             Kind::Human => HumanTruth::load(src, dm, lv).map(drop).map_err(all),
             Kind::Domain => {
-                // As cas-experiment decides: a campus file has a `map`, an AV file `locations`.
+                // By the fields each kind requires: a campus file has a `map`, an AV file
+                // `locations`, a generic file `states`.
                 let value: ron::Value = ron::from_str(src.text()).map_err(|e| s(&e))?;
                 let has = |field: &str| match &value {
                     ron::Value::Map(m) => m
@@ -350,8 +359,10 @@ impl Context {
                     Campus::from_sources(src).map(drop).map_err(|e| s(&e))
                 } else if has("locations") {
                     AvPassing::from_sources(src).map(drop).map_err(|e| s(&e))
+                } else if has("states") {
+                    Generic::from_sources(src).map(drop).map_err(|e| s(&e))
                 } else {
-                    Err("a domain.ron example with neither `map` nor `locations`".into())
+                    Err("a domain.ron example with none of `map`, `locations`, `states`".into())
                 }
             }
             Kind::Spec => LoadedSpec::parse(src, SpecOrigin::File(md.to_path_buf()))

@@ -25,8 +25,10 @@ use crate::domain::TaskDomain;
 /// The κ₀ file a domain directory is loaded with unless another is named.
 pub const DEFAULT_KAPPA: &str = "kappa.ron";
 
-/// The domain directories compiled into the crate ([`DomainBundle::bundled`]).
-pub const BUNDLED_DOMAINS: [&str; 2] = ["campus", "av-passing"];
+/// The domain directories compiled into the crate ([`DomainBundle::bundled`]), by the kind
+/// they are of: `domains/campus/`, `domains/av-passing/` and, for `generic`, the toy
+/// `domains/examples/five-state/`.
+pub const BUNDLED_DOMAINS: [&str; 3] = ["campus", "av-passing", "generic"];
 
 /// The six files of a domain directory, in load order, with `kappa` as the κ₀ file.
 fn file_names(kappa: &str) -> [&str; 6] {
@@ -410,9 +412,9 @@ fn load_domain(src: &SourceFile) -> Result<Arc<dyn TaskDomain>, Vec<Problem>> {
         (None, false, true) => crate::domain::kind("av-passing").expect("a built-in kind"),
         (None, has_map, has_locations) => {
             return Err(vec![Problem::File(src.error_at_start(format!(
-                "cannot tell which domain this is: say `kind: \"campus\"` or `kind: \"av-passing\"` \
-                 (a file without `kind` is a campus file if it has a `map` field, an AV file if \
-                 it has `locations`; this one has {})",
+                "cannot tell which domain this is: say `kind: \"campus\"`, `kind: \"av-passing\"` \
+                 or `kind: \"generic\"` (a file without `kind` is a campus file if it has a `map` \
+                 field, an AV file if it has `locations`; this one has {})",
                 match (has_map, has_locations) {
                     (true, true) => "both",
                     _ => "neither",

@@ -38,6 +38,9 @@ fn task_text(task: &TaskSpec) -> String {
         TaskSpec::RandomRooms => "start ≠ goal, uniform over the rooms, every episode".to_string(),
         TaskSpec::Location(l) => format!("location `{l}`, every episode"),
         TaskSpec::RandomLocation => "a location drawn uniformly, every episode".to_string(),
+        TaskSpec::DomainTask => {
+            "the domain's start set (one drawn uniformly) → its goal set, every episode".to_string()
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! The operator's screen as a pure function of what the operator knows ([`Screen`]), drawn
-//! with ratatui: a title, the domain's map (campus) or scene (AV road), the state and the agent's
-//! intention, the question and its keys, and the last answers.
+//! with ratatui: a title, the domain's map (campus), scene (AV road) or list of states (a
+//! domain without a picture of its own), the state and the agent's intention, the question and
+//! its keys, and the last answers.
 
 use std::collections::VecDeque;
 
@@ -102,8 +103,55 @@ pub fn campus_rows(scene: &Scene<'_>, screen: &Screen) -> Vec<String> {
     grid.into_iter().map(|r| r.into_iter().collect()).collect()
 }
 
-/// The lines of the left pane: the map (scrolled to keep the agent in `area`) or the state's
-/// scene.
+/// The widest line of the state list ([`state_rows`]) the left pane shows in full.
+const MAX_TEXT_WIDTH: usize = 60;
+
+/// The state list of a domain drawn as [`Picture::Text`]: one line per state of the task model,
+/// in id order, `@` the agent, `G` a goal, `*` visited this episode, then the state's name and
+/// its feature values (`feature=value`; the operator, as the human, sees hidden ones too).
+pub fn state_rows(scene: &Scene<'_>, screen: &Screen) -> Vec<String> {
+    let dm = scene.dm;
+    let schema = dm.schema();
+    let names: Vec<StateId> = (0..dm.n_states()).map(StateId::new).collect();
+    let width = names
+        .iter()
+        .map(|&s| dm.state_name(s).chars().count())
+        .max()
+        .unwrap_or(0);
+    let goals = dm.goals();
+    names
+        .iter()
+        .map(|&s| {
+            let mark = if screen.at.is_some_and(|at| at.state == s) {
+                '@'
+            } else if goals.contains(&s) {
+                'G'
+            } else if screen.trail.contains(&s) {
+                '*'
+            } else {
+                ' '
+            };
+            let values: Vec<String> = dm
+                .feature_codes(s)
+                .iter()
+                .enumerate()
+                .map(|(f, &code)| {
+                    format!(
+                        "{}={}",
+                        schema.names()[f],
+                        schema.values(f)[usize::from(code)]
+                    )
+                })
+                .collect();
+            format!("{mark} {:<width$}  {}", dm.state_name(s), values.join(" "))
+                .trim_end()
+                .to_string()
+        })
+        .collect()
+}
+
+/// The lines of the left pane: the map (scrolled to keep the agent in `area`), the state's
+/// scene, or the state list (scrolled to keep the agent's line in `area`).
 fn world_lines(scene: &Scene<'_>, screen: &Screen, area: Rect) -> Vec<Line<'static>> {
     match scene.domain.picture() {
         Picture::Map(_) => {
@@ -150,6 +198,44 @@ fn world_lines(scene: &Scene<'_>, screen: &Screen, area: Rect) -> Vec<Line<'stat
                 })
                 .collect()
         }
+        Picture::Text => {
+            let rows = state_rows(scene, screen);
+            let height = usize::from(area.height.saturating_sub(2)).max(1);
+            let at = screen.at.map_or(0, |at| at.state.index());
+            let top = at
+                .saturating_sub(height / 2)
+                .min(rows.len().saturating_sub(height));
+            rows.into_iter()
+                .skip(top)
+                .take(height)
+                .map(|r| match r.strip_prefix('@') {
+                    Some(rest) => Line::from(vec![
+                        Span::styled(
+                            "@",
+                            Style::default()
+                                .fg(Color::Yellow)
+                                .add_modifier(Modifier::BOLD),
+                        ),
+                        Span::styled(
+                            rest.to_string(),
+                            Style::default().add_modifier(Modifier::BOLD),
+                        ),
+                    ]),
+                    None => match r.strip_prefix('G') {
+                        Some(rest) => Line::from(vec![
+                            Span::styled(
+                                "G",
+                                Style::default()
+                                    .fg(Color::Green)
+                                    .add_modifier(Modifier::BOLD),
+                            ),
+                            Span::raw(rest.to_string()),
+                        ]),
+                        None => Line::from(r),
+                    },
+                })
+                .collect()
+        }
         Picture::Scene { .. } => match &screen.at {
             Some(at) => scene
                 .domain
@@ -170,6 +256,14 @@ fn world_width(scene: &Scene<'_>) -> u16 {
             u16::try_from(grid.first().map_or(0, Vec::len) + 2).unwrap_or(u16::MAX)
         }
         Picture::Scene { width, .. } => width.saturating_add(2),
+        Picture::Text => {
+            let widest = state_rows(scene, &Screen::default())
+                .iter()
+                .map(|r| r.chars().count())
+                .max()
+                .unwrap_or(0);
+            u16::try_from(widest.min(MAX_TEXT_WIDTH) + 2).unwrap_or(u16::MAX)
+        }
     }
 }
 
@@ -296,6 +390,7 @@ pub fn render(frame: &mut Frame<'_>, scene: &Scene<'_>, screen: &Screen) {
     let world_title = match scene.domain.picture() {
         Picture::Map(_) => " map ",
         Picture::Scene { title, .. } => title,
+        Picture::Text => " states ",
     };
     frame.render_widget(
         Paragraph::new(world_lines(scene, screen, left))

@@ -1,5 +1,6 @@
 //! The operator's screen, drawn on ratatui's test backend: the campus map with the agent, the
-//! goal and the trail; the AV road scene; the state, plan, λ̂, κ and the question's keys.
+//! goal and the trail; the AV road scene; a generic domain's state list; the state, plan, λ̂,
+//! κ and the question's keys.
 
 use cas_agent::StepStart;
 use cas_autonomy::Level;
@@ -7,7 +8,7 @@ use cas_domain::Ssp;
 use cas_experiment::DomainBundle;
 use cas_experiment::domain::{AvPassing, Campus};
 use cas_feedback::FeedbackProfile;
-use cas_operator::view::{Prompt, Scene, Screen, campus_rows, render};
+use cas_operator::view::{Prompt, Scene, Screen, campus_rows, render, state_rows};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
@@ -129,4 +130,39 @@ fn the_av_pane_is_the_road_scene() {
     for line in av.scene(s).lines() {
         assert!(text.contains(line.trim_end()), "no {line:?} in\n{text}");
     }
+}
+
+#[test]
+fn a_generic_domain_is_drawn_as_its_state_list() {
+    let bundle = DomainBundle::bundled("generic", "kappa.ron").unwrap();
+    let dm = bundle.base_model().clone();
+    let scene = Scene {
+        domain: bundle.domain.as_ref(),
+        dm: &dm,
+        levels: bundle.levels(),
+    };
+    let id = |name: &str| dm.state_id(name).unwrap();
+    let screen = Screen {
+        at: Some(step_at(&dm, id("door"), Level::new(1))),
+        trail: vec![id("dock"), id("corridor")],
+        ..Screen::default()
+    };
+    let rows = state_rows(&scene, &screen);
+    assert_eq!(
+        rows,
+        [
+            "* dock      area=dock hazard=none crowded=no",
+            "* corridor  area=corridor hazard=none crowded=no",
+            "@ door      area=corridor hazard=door crowded=yes",
+            "  ramp      area=yard hazard=ramp crowded=no",
+            "G office    area=office hazard=none crowded=no",
+        ]
+    );
+    let text = draw(&scene, &screen, 110, 24);
+    assert!(text.contains(" states "), "{text}");
+    assert!(
+        text.contains("@ door      area=corridor hazard=door crowded=yes"),
+        "{text}"
+    );
+    assert!(text.contains("State      door"), "{text}");
 }

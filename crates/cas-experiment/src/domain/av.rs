@@ -13,6 +13,7 @@ use super::{DomainKind, Picture, Takeover, Task, TaskChoice, TaskDomain, TaskSpe
 /// The AV kind: `kind: "av-passing"` (or, in a file without `kind`, a `locations` field).
 pub(super) const KIND: DomainKind = DomainKind {
     name: "av-passing",
+    description: "AV obstacle passing of AAMAS 2020 §6: a blocked lane, oncoming and rear traffic, several locations",
     tasks: &["Location", "RandomLocation"],
     load,
     bundled: Some(("domains/av-passing", &cas_av::bundled::FILES)),

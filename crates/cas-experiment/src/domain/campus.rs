@@ -13,6 +13,7 @@ use super::{DomainKind, Picture, Task, TaskChoice, TaskDomain, TaskSpec, unlocat
 /// The campus kind: `kind: "campus"` (or, in a file without `kind`, a `map` field).
 pub(super) const KIND: DomainKind = DomainKind {
     name: "campus",
+    description: "the campus delivery robot of AAMAS 2020 §6: a grid map with rooms, doors and crosswalks",
     tasks: &["Fixed", "RandomRooms"],
     load,
     bundled: Some(("domains/campus", &cas_campus::bundled::FILES)),

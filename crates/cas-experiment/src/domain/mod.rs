@@ -5,13 +5,16 @@
 //! The runner asks a domain for its base model (every task model has the same states, ids and
 //! rows), the model of each episode's task, its own takeover τ (if it has one), the simulated
 //! human's truth, and, for plots and the operator, a state's grid cell and a picture of the
-//! world. The campus ([`cas_campus::Campus`]) and the AV ([`cas_av::AvPassing`]) implement it.
+//! world. The campus ([`cas_campus::Campus`]), the AV ([`cas_av::AvPassing`]) and the generic
+//! domain written out in RON ([`cas_generic::Generic`]) implement it.
 
 mod av;
 mod campus;
+mod generic;
 
 pub use cas_av::AvPassing;
 pub use cas_campus::Campus;
+pub use cas_generic::Generic;
 
 use std::any::Any;
 use std::fmt;
@@ -40,6 +43,9 @@ pub enum TaskSpec {
     Location(String),
     /// AV: a location drawn uniformly, every episode.
     RandomLocation,
+    /// Generic: the domain's own task, a start drawn uniformly from `domain.ron`'s `start`
+    /// set (the one start, if it lists one) to its `goal` set, every episode.
+    DomainTask,
 }
 
 impl TaskSpec {
@@ -50,6 +56,7 @@ impl TaskSpec {
             TaskSpec::RandomRooms => "RandomRooms",
             TaskSpec::Location(_) => "Location",
             TaskSpec::RandomLocation => "RandomLocation",
+            TaskSpec::DomainTask => "DomainTask",
         }
     }
 }
@@ -70,7 +77,7 @@ pub struct Task {
 /// The task a person asks `cas operate` for: `--start`, `--goal`, `--location`.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TaskChoice<'a> {
-    /// `--start` (campus).
+    /// `--start` (campus: a room; generic: one of the start states).
     pub start: Option<&'a str>,
     /// `--goal` (campus).
     pub goal: Option<&'a str>,
@@ -92,6 +99,9 @@ pub enum Picture {
         /// The scene's width in columns.
         width: u16,
     },
+    /// No picture of its own: the operator lists the states of the task model, each with its
+    /// name and feature values, the agent's, the goals and the visited ones marked.
+    Text,
 }
 
 /// A domain's own takeover τ: the successors of `(s, a)` when a human takes over
@@ -103,7 +113,7 @@ pub type Loader = fn(&SourceFile) -> Result<Arc<dyn TaskDomain>, Vec<FileError>>
 
 /// A task domain: the world a CAS acts in, loaded from a domain directory's `domain.ron`.
 pub trait TaskDomain: fmt::Debug + Send + Sync + Any {
-    /// The kind, as `domain.ron`'s `kind` names it (`campus`, `av-passing`).
+    /// The kind, as `domain.ron`'s `kind` names it (`campus`, `av-passing`, `generic`).
     fn kind(&self) -> &'static str;
 
     /// The domain model of the file's default task. Every task model of the domain has the
@@ -182,6 +192,8 @@ pub trait TaskDomain: fmt::Debug + Send + Sync + Any {
 pub struct DomainKind {
     /// The name `kind` gives.
     pub name: &'static str,
+    /// What the kind is, in one line (`cas list`).
+    pub description: &'static str,
     /// The spec tasks it takes (for the message of a task that fits no kind).
     pub tasks: &'static [&'static str],
     /// Its loader: every problem of the file, located.
@@ -200,7 +212,7 @@ impl fmt::Debug for DomainKind {
 }
 
 /// The kinds this workspace knows, in the order messages list them.
-pub const KINDS: [DomainKind; 2] = [campus::KIND, av::KIND];
+pub const KINDS: [DomainKind; 3] = [campus::KIND, av::KIND, generic::KIND];
 
 /// The kind named `name`, if there is one.
 pub fn kind(name: &str) -> Option<&'static DomainKind> {
@@ -227,9 +239,8 @@ mod tests {
     #[test]
     fn every_kind_loads_its_bundled_directory_and_names_itself() {
         for k in &KINDS {
-            let (label, _) = k.bundled.expect("both built-in kinds are bundled");
-            let name = label.trim_start_matches("domains/");
-            let bundle = DomainBundle::bundled(name, "kappa.ron").unwrap();
+            assert!(k.bundled.is_some(), "every built-in kind is bundled");
+            let bundle = DomainBundle::bundled(k.name, "kappa.ron").unwrap();
             assert_eq!(bundle.domain.kind(), k.name);
             assert_eq!(bundle.domain.tasks(), k.tasks);
             assert!(kind(k.name).is_some_and(|found| found.name == k.name));

@@ -232,9 +232,10 @@ fn a_domain_file_of_neither_kind_is_refused() {
     let e = load_err(tmp.path());
     assert!(
         e.ends_with(
-            "domain.ron:1:1: cannot tell which domain this is: say `kind: \"campus\"` or \
-             `kind: \"av-passing\"` (a file without `kind` is a campus file if it has a `map` \
-             field, an AV file if it has `locations`; this one has neither)"
+            "domain.ron:1:1: cannot tell which domain this is: say `kind: \"campus\"`, \
+             `kind: \"av-passing\"` or `kind: \"generic\"` (a file without `kind` is a campus \
+             file if it has a `map` field, an AV file if it has `locations`; this one has \
+             neither)"
         ),
         "{e}"
     );
@@ -272,13 +273,13 @@ fn a_misspelt_bundled_domain_gets_a_suggestion() {
         .to_string();
     assert_eq!(
         e,
-        "cannot read campsu: not a bundled domain (bundled: campus, av-passing) (did you mean \
-         `campus`?)"
+        "cannot read campsu: not a bundled domain (bundled: campus, av-passing, generic) (did \
+         you mean `campus`?)"
     );
     let e = DomainBundle::bundled("grid", "kappa.ron")
         .unwrap_err()
         .to_string();
-    assert!(e.ends_with("(bundled: campus, av-passing)"), "{e}");
+    assert!(e.ends_with("(bundled: campus, av-passing, generic)"), "{e}");
 }
 
 #[test]
@@ -326,7 +327,7 @@ fn an_unknown_kind_is_refused_at_its_line_with_the_known_ones() {
         "located at the kind: {e}"
     );
     assert!(
-        e.contains("unknown domain kind `campsu` (known: campus, av-passing)"),
+        e.contains("unknown domain kind `campsu` (known: campus, av-passing, generic)"),
         "{e}"
     );
     assert!(e.contains("campus"), "did you mean: {e}");
