@@ -1,19 +1,16 @@
-//! `cas inspect DIR`: the sizes of a domain directory's CAS and its κ₀.
-
-use std::path::PathBuf;
-
-use cas_experiment::DomainBundle;
+//! `cas inspect SOURCE`: the sizes of a domain's CAS and its κ₀.
 
 /// Arguments of `cas inspect`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A domain directory (domain.ron, levels.ron, kappa.ron, feedback.ron, cas.ron, human.ron).
-    pub dir: PathBuf,
+    /// A domain directory (domain.ron, levels.ron, kappa.ron, feedback.ron, cas.ron,
+    /// human.ron), or an experiment (a bundled name or a spec file) whose domain to inspect.
+    pub source: String,
 }
 
 /// Prints the sizes and the κ₀ histogram.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let bundle = DomainBundle::load_dir(&args.dir)?;
+    let bundle = cas_experiment::domain_of(&args.source)?;
     print!("{}", cas_experiment::inspect(&bundle)?);
     Ok(())
 }

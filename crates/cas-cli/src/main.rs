@@ -8,6 +8,8 @@ mod aggregate;
 mod dev;
 mod experiment;
 mod inspect;
+mod list;
+mod new;
 mod operate;
 mod overrides;
 mod plan;
@@ -33,11 +35,12 @@ struct Cli {
     command: Command,
 }
 
-/// `cas solve PATH`: a domain directory (`solve_domain`) or an explicit model's `.tra` file
-/// with `--labels` and `--costs` (`solve`).
+/// `cas solve PATH`: a domain directory or an experiment's domain (`solve_domain`), or an
+/// explicit model's `.tra` file with `--labels` and `--costs` (`solve`).
 #[derive(clap::Args, Debug)]
 struct SolveArgs {
-    /// A domain directory, or the `.tra` file of an explicit model.
+    /// A domain directory, an experiment (a bundled name or a spec file) whose domain to
+    /// solve, or the `.tra` file of an explicit model.
     path: PathBuf,
     /// Explicit model: the `.lab` file (required for a `.tra` path).
     #[arg(long)]
@@ -76,8 +79,14 @@ struct SolveArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Solve a domain directory's CAS or an explicit model; prints one JSON object.
+    /// Solve a domain's CAS (a directory or an experiment's) or an explicit model; prints one
+    /// JSON object.
     Solve(SolveArgs),
+    /// List the bundled experiments and the domain kinds, one line each.
+    List(list::Args),
+    /// Write a starting domain directory (from the bundled campus, AV or toy generic domain)
+    /// and an experiment spec that runs from there.
+    New(new::Args),
     /// Run an experiment: a bundled one or a spec file.
     #[command(about = format!(
         "Run an experiment: a bundled one ({}) or a spec file",
@@ -91,7 +100,7 @@ enum Command {
     Aggregate(aggregate::Args),
     /// Rebuild a run directory's metrics/, plots/ and summary.md from its trials/.
     Plot(plot::Args),
-    /// Print the sizes of a domain directory's CAS and its κ₀ histogram.
+    /// Print the sizes of a domain's CAS (a directory or an experiment's) and its κ₀ histogram.
     Inspect(inspect::Args),
     /// Run episodes with a person as the human authority (terminal UI), or replay a recorded
     /// feedback log; every answer is logged (docs/operator.md).
@@ -140,12 +149,23 @@ fn solve(args: SolveArgs) -> anyhow::Result<()> {
             explicit_flag.map_or(String::new(), |f| format!(" (as {f} asks for)"))
         );
     }
-    if !args.path.is_dir() {
+    let spec_named = !args.path.is_dir()
+        && !tra_named
+        && explicit_flag.is_none()
+        && (args.path.extension().is_some_and(|e| e == "ron")
+            || args
+                .path
+                .to_str()
+                .and_then(cas_experiment::spec::builtin)
+                .is_some());
+    if !args.path.is_dir() && !spec_named {
         let Some(labels) = args.labels else {
             anyhow::bail!(
-                "{} is not a domain directory; to solve an explicit model give its .tra file \
-                 with --labels MODEL.lab (and --costs MODEL.trew)",
-                args.path.display()
+                "{} is not a domain directory, a bundled experiment ({}) or a spec file (.ron); \
+                 to solve an explicit model give its .tra file with --labels MODEL.lab (and \
+                 --costs MODEL.trew)",
+                args.path.display(),
+                cas_experiment::spec::builtin_names()
             );
         };
         return solve::run(
@@ -183,6 +203,8 @@ fn main() -> std::process::ExitCode {
         Command::Aggregate(args) => aggregate::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Inspect(args) => inspect::run(args),
+        Command::List(args) => list::run(args),
+        Command::New(args) => new::run(args),
         Command::Operate(args) => operate::run(args),
         Command::Dev(args) => dev::run(args),
     };

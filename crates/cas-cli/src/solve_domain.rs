@@ -1,11 +1,12 @@
-//! `cas solve DIR`: compose a domain directory's CAS and solve it.
+//! `cas solve DIR`: compose a domain's CAS and solve it.
 //!
 //! The explicit-file solve (`cas solve MODEL.tra --labels … --costs …`) lives in `solve.rs`;
-//! this module is the directory half, called for a path that is a directory.
+//! this module is the domain half, called for a path that is a directory, a bundled
+//! experiment's name or a spec file.
 
 use std::path::Path;
 
-use cas_experiment::{DomainBundle, Lambda};
+use cas_experiment::Lambda;
 use cas_solver::{Envelope, Method, SolverConfig};
 
 /// λ for a domain-directory solve, as a command-line value.
@@ -33,11 +34,12 @@ pub struct DomainSolve {
     pub threads: Option<usize>,
 }
 
-/// Composes the CAS of the domain directory `dir` and solves it; prints one JSON object
+/// Composes the CAS of the domain `dir` names (a directory, or an experiment's domain) and
+/// solves it; prints one JSON object
 /// (initial_value, n_states, n_choices, n_transitions, method, iterations, precision_bound,
 /// build_seconds, solve_seconds, envelope, solved_states, work_states).
 pub fn run(dir: &Path, opts: &DomainSolve) -> anyhow::Result<()> {
-    let bundle = DomainBundle::load_dir(dir)?;
+    let bundle = cas_experiment::domain_of(&dir.to_string_lossy())?;
     let lambda = match opts.lambda {
         LambdaArg::Uniform => Lambda::Uniform,
         LambdaArg::Truth => Lambda::Truth,

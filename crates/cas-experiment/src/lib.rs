@@ -23,6 +23,7 @@ pub mod limits;
 mod progress;
 pub mod run;
 pub mod rundir;
+pub mod scaffold;
 pub mod settings;
 pub mod spec;
 pub mod suggest;
@@ -37,8 +38,10 @@ pub use run::{
     TrialRows, TrialSeeds, TrialSink, agent_config, level_table, plan, run,
 };
 pub use rundir::{GitInfo, Provenance};
+pub use scaffold::{ScaffoldError, scaffold};
 pub use settings::run_settings;
 pub use spec::{
     CompetenceSpec, ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant,
+    domain_of,
 };
 pub use sweep::{SweepSummary, run_sweep};

@@ -204,3 +204,20 @@ impl LoadedSpec {
         }
     }
 }
+
+/// The domain a command names with `source`: a domain directory, or the domain of an
+/// experiment, a bundled name or a spec file, loaded as the spec says (its κ₀ file, the human's
+/// ε and withdrawals, its task checked), as `cas operate` takes it. A path with a `/` that
+/// does not end in `.ron` is taken for a directory even when it does not exist, so the error
+/// is about the directory (with the sibling it is probably a misspelling of).
+///
+/// # Errors
+/// As [`LoadedSpec::resolve`] and [`LoadedSpec::load_domain`], or every problem of the
+/// directory.
+pub fn domain_of(source: &str) -> Result<DomainBundle, SpecError> {
+    let directory_like = source.contains('/') && !source.ends_with(".ron");
+    if Path::new(source).is_dir() || directory_like {
+        return Ok(DomainBundle::load_dir(source)?);
+    }
+    LoadedSpec::resolve(source)?.load_domain()
+}

@@ -19,7 +19,7 @@ pub use crate::domain::TaskSpec;
 mod load;
 mod settings;
 
-pub use self::load::{LoadedSpec, SpecError, SpecOrigin};
+pub use self::load::{LoadedSpec, SpecError, SpecOrigin, domain_of};
 pub use self::settings::{
     CompetenceSpec, ExplorationSpec, GatedScopeSpec, MethodSpec, PaperSpec, QuickSpec, Setting,
     SolverSpec, SweepVariant,

@@ -1,0 +1,213 @@
+//! The generic domain kind end to end through the real binary: the toy five-state domain runs
+//! through `cas experiment` (run directory, CSVs, plots, summary) and `cas operate --replay`;
+//! a directory written by `cas new --from generic` runs too; `cas list`, and `cas inspect` and
+//! `cas solve` taking a bundled name.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .nth(2)
+        .unwrap()
+        .to_path_buf()
+}
+
+fn cas(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cas"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = cas(args);
+    assert!(
+        o.status.success(),
+        "cas {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn fails(args: &[&str]) -> String {
+    let o = cas(args);
+    assert_eq!(o.status.code(), Some(1), "cas {args:?}");
+    let e = String::from_utf8(o.stderr).unwrap();
+    assert!(e.starts_with("error: ") && !e.contains("panicked"), "{e}");
+    e
+}
+
+const TOY_SPEC: &str = "domains/examples/five-state/experiment.ron";
+
+/// Runs `spec` quickly into `out` and checks the run directory has what a run writes.
+fn run_quick(spec: &str, out: &Path) -> String {
+    let printed = ok(&[
+        "experiment",
+        spec,
+        "--quick",
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    for file in [
+        "manifest.json",
+        "config.ron",
+        "summary.md",
+        "inputs/domain/domain.ron",
+        "trials/trial-000/episodes.csv",
+        "trials/trial-001/episodes.csv",
+        "metrics/expected_cost.csv",
+        "metrics/level_optimality.csv",
+        "plots/expected_cost.svg",
+    ] {
+        assert!(out.join(file).is_file(), "{} has no {file}", out.display());
+    }
+    printed
+}
+
+#[test]
+fn the_toy_generic_domain_runs_through_cas_experiment() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let printed = run_quick(TOY_SPEC, &out);
+    assert!(printed.contains("### Mean over trials"), "{printed}");
+    let summary = fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(summary.starts_with("# five-state: summary"), "{summary}");
+    assert!(
+        summary.contains("the domain's start set (one drawn uniformly) → its goal set"),
+        "{summary}"
+    );
+    let episodes = fs::read_to_string(out.join("trials/trial-000/episodes.csv")).unwrap();
+    assert_eq!(episodes.lines().count(), 1 + 5, "{episodes}");
+    assert!(
+        episodes.contains("dock") && episodes.contains("office"),
+        "{episodes}"
+    );
+}
+
+#[test]
+fn a_simulated_toy_session_replays_to_the_same_trajectory_and_kappa() {
+    let tmp = tempfile::tempdir().unwrap();
+    let first = tmp.path().join("simulated");
+    let printed = ok(&[
+        "operate",
+        TOY_SPEC,
+        "--simulated",
+        "--episodes",
+        "3",
+        "--out",
+        first.to_str().unwrap(),
+    ]);
+    let log = first.join("feedback.jsonl");
+    let answers = fs::read_to_string(&log).unwrap().lines().count();
+    assert!(answers > 0, "the toy's κ₀ makes the agent ask: {printed}");
+    let replayed = tmp.path().join("replay");
+    let printed = ok(&[
+        "operate",
+        TOY_SPEC,
+        "--episodes",
+        "3",
+        "--replay",
+        log.to_str().unwrap(),
+        "--fallback",
+        "stop",
+        "--out",
+        replayed.to_str().unwrap(),
+    ]);
+    assert!(
+        printed.contains(&format!(
+            "replay: {answers} answer(s) from the log, 0 from the fallback, 0 unused"
+        )),
+        "{printed}"
+    );
+    let session = |dir: &Path| -> serde_json::Value {
+        serde_json::from_str(&fs::read_to_string(dir.join("session.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (session(&first), session(&replayed));
+    assert_eq!(b["human"], "replay");
+    assert_eq!(a["episodes"], b["episodes"]);
+    assert_eq!(a["kappa"], b["kappa"]);
+}
+
+#[test]
+fn a_directory_from_cas_new_runs_and_is_never_overwritten() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("courier");
+    let printed = ok(&["new", dir.to_str().unwrap(), "--from", "generic"]);
+    assert!(
+        printed.contains("wrote ") && printed.contains("experiment.ron"),
+        "{printed}"
+    );
+    let spec = dir.join("experiment.ron");
+    let out = tmp.path().join("run");
+    run_quick(spec.to_str().unwrap(), &out);
+    let summary = fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(summary.starts_with("# courier: summary"), "{summary}");
+    let inspected = ok(&["inspect", dir.to_str().unwrap()]);
+    assert!(inspected.contains("generic"), "{inspected}");
+
+    let before = fs::read(dir.join("domain.ron")).unwrap();
+    let e = fails(&["new", dir.to_str().unwrap(), "--from", "campus"]);
+    assert!(e.contains("already exists and is not empty"), "{e}");
+    assert_eq!(fs::read(dir.join("domain.ron")).unwrap(), before);
+    let e = fails(&[
+        "new",
+        tmp.path().join("x").to_str().unwrap(),
+        "--from",
+        "grid",
+    ]);
+    assert!(e.contains("unknown domain kind `grid`"), "{e}");
+}
+
+#[test]
+fn cas_list_names_every_bundled_experiment_and_kind() {
+    let listed = ok(&["list"]);
+    for name in cas_experiment::spec::BUILTIN.map(|b| b.0) {
+        assert!(
+            listed.lines().any(|l| l.trim_start().starts_with(name)),
+            "{name}: {listed}"
+        );
+    }
+    for kind in ["campus", "av-passing", "generic"] {
+        assert!(
+            listed
+                .lines()
+                .any(|l| l.trim_start().starts_with(&format!("{kind} "))),
+            "{kind}: {listed}"
+        );
+    }
+    assert!(
+        listed.contains("Experiment 1 of Basich et al."),
+        "the description is the spec's first comment line: {listed}"
+    );
+}
+
+#[test]
+fn inspect_and_solve_take_bundled_names_and_spec_files() {
+    assert_eq!(
+        ok(&["inspect", "campus-single"]),
+        ok(&["inspect", "domains/campus"])
+    );
+    let by_name: serde_json::Value =
+        serde_json::from_str(&ok(&["solve", "av-passing", "--threads", "1"])).unwrap();
+    let by_dir: serde_json::Value =
+        serde_json::from_str(&ok(&["solve", "domains/av-passing", "--threads", "1"])).unwrap();
+    assert_eq!(by_name["initial_value"], by_dir["initial_value"]);
+    assert_eq!(by_name["n_states"], by_dir["n_states"]);
+    let toy: serde_json::Value =
+        serde_json::from_str(&ok(&["solve", TOY_SPEC, "--threads", "1"])).unwrap();
+    assert!(toy["n_states"].as_u64().unwrap() > 5, "{toy}");
+    let e = fails(&["inspect", "campus-singel"]);
+    assert!(e.contains("did you mean `campus-single`"), "{e}");
+    let e = fails(&["solve", "campus-singel"]);
+    assert!(
+        e.contains("is not a domain directory, a bundled experiment"),
+        "{e}"
+    );
+}
