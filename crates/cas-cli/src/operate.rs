@@ -39,7 +39,8 @@ pub struct Args {
     /// The step cap of one episode (default: the spec's, 2000 for a domain directory).
     #[arg(long)]
     max_steps: Option<u32>,
-    /// Campus: the start room (default: the spec's task, else the domain's).
+    /// Campus: the start room (default: the spec's task, else the domain's); generic: a state
+    /// of the domain's start set (default: its first).
     #[arg(long)]
     start: Option<String>,
     /// Campus: the goal room.
