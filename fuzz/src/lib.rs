@@ -29,6 +29,8 @@ pub enum Companions {
     Campus,
     /// `domains/av-passing/`.
     Av,
+    /// `domains/examples/five-state/`, the toy generic domain.
+    Generic,
 }
 
 impl Companions {
@@ -56,6 +58,17 @@ impl Companions {
                     b::HUMAN,
                 ]
             }
+            Companions::Generic => {
+                use cas_generic::bundled as b;
+                [
+                    b::DOMAIN,
+                    b::LEVELS,
+                    b::KAPPA,
+                    b::FEEDBACK,
+                    b::CAS,
+                    b::HUMAN,
+                ]
+            }
         }
     }
 
@@ -63,6 +76,7 @@ impl Companions {
         match self {
             Companions::Campus => "fuzz/campus",
             Companions::Av => "fuzz/av-passing",
+            Companions::Generic => "fuzz/five-state",
         }
     }
 }

@@ -56,6 +56,13 @@ fn the_domain_and_levels_corpora_pass() {
     );
     assert!(replay("av_domain", |d| checks::bundle_with(Av, "domain.ron", d)) > 0);
     assert!(
+        replay("generic_domain", |d| checks::bundle_with(
+            checks::Companions::Generic,
+            "domain.ron",
+            d
+        )) > 0
+    );
+    assert!(
         replay("levels", |d| {
             checks::bundle_with(Campus, "levels.ron", d);
             checks::bundle_with(Av, "levels.ron", d);

@@ -81,6 +81,8 @@ struct Scanner<'a> {
 impl Scanner<'_> {
     /// Skips blanks and comments.
     fn blank(&mut self) {
+        // An escape at the very end of the text may step past it; every slice starts here.
+        self.at = self.at.min(self.b.len());
         loop {
             while self.at < self.b.len() && self.b[self.at].is_ascii_whitespace() {
                 self.at += 1;
@@ -142,14 +144,14 @@ impl Scanner<'_> {
         self.at += 1;
         while self.at < self.b.len() {
             if self.b[self.at] == b'"'
-                && self.b[self.at + 1..]
+                && self.b[(self.at + 1).min(self.b.len())..]
                     .iter()
                     .take(hashes)
                     .filter(|&&c| c == b'#')
                     .count()
                     == hashes
             {
-                self.at += 1 + hashes;
+                self.at = (self.at + 1 + hashes).min(self.b.len());
                 return;
             }
             self.at += 1;

@@ -334,3 +334,54 @@ fn a_schema_error_is_reported_alone_at_its_position() {
     assert!(errors[0].starts_with("domain.ron:14:"), "{errors:#?}");
     assert!(errors[0].contains("price"), "{errors:#?}");
 }
+
+/// Every problem of `text` (if it fails) is located: a line ≥ 1 in `domain.ron`.
+fn loads_or_is_located(text: &str) {
+    if let Err(errors) = Generic::from_sources(&SourceFile::new("domain.ron", text)) {
+        assert!(
+            !errors.problems.is_empty(),
+            "an error without a problem:\n{text}"
+        );
+        for e in &errors.problems {
+            assert!(
+                e.file == "domain.ron" && e.line >= 1,
+                "unlocated {e}:\n{text}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_toy_with_any_line_dropped_or_any_name_broken_is_an_error_never_a_panic() {
+    let toy = bundled::DOMAIN;
+    let lines: Vec<&str> = toy.lines().collect();
+    for k in 0..lines.len() {
+        let mut cut = lines.clone();
+        cut.remove(k);
+        loads_or_is_located(&cut.join("\n"));
+    }
+    // Each quoted name or number replaced by another, one occurrence at a time.
+    let swaps = [
+        ("\"dock\"", "\"nowhere\""),
+        ("\"office\"", "\"dock\""),
+        ("\"move\"", "\"fly\""),
+        ("\"area\"", "\"zone\""),
+        ("\"door\"", "\"wall\""),
+        ("0.9", "0.8"),
+        ("1.0", "-1.0"),
+        ("Some(\"office\")", "Some(\"\\u{e9}\")"),
+    ];
+    for (from, to) in swaps {
+        for (at, _) in toy.match_indices(from) {
+            let text = format!("{}{to}{}", &toy[..at], &toy[at + from.len()..]);
+            loads_or_is_located(&text);
+        }
+    }
+    // Cut anywhere (on a character boundary): a syntax error, located.
+    for at in (0..toy.len())
+        .filter(|&k| toy.is_char_boundary(k))
+        .step_by(7)
+    {
+        loads_or_is_located(&toy[..at]);
+    }
+}
