@@ -6,12 +6,27 @@ use std::path::{Path, PathBuf};
 use crate::domain::KINDS;
 use crate::spec::builtin;
 
-/// The spec a new directory of each kind starts from: (kind, the spec's text, its `name`, its
-/// `domain` line as written in the spec).
-const STARTERS: [(&str, &str, &str); 3] = [
-    ("campus", "campus-single", "domain: \"../campus\","),
-    ("av-passing", "av-passing", "domain: \"../av-passing\","),
-    ("generic", "five-state", "domain: \".\","),
+/// The spec a new directory of each kind starts from: (kind, the spec's `name`, its `domain`
+/// line as written in the spec, where it lives in the repository).
+const STARTERS: [(&str, &str, &str, &str); 3] = [
+    (
+        "campus",
+        "campus-single",
+        "domain: \"../campus\",",
+        "domains/experiments/campus-single.ron",
+    ),
+    (
+        "av-passing",
+        "av-passing",
+        "domain: \"../av-passing\",",
+        "domains/experiments/av-passing.ron",
+    ),
+    (
+        "generic",
+        "five-state",
+        "domain: \".\",",
+        "domains/examples/five-state/experiment.ron",
+    ),
 ];
 
 /// The toy generic domain's spec (`domains/examples/five-state/experiment.ron`).
@@ -57,7 +72,7 @@ fn kind_name(from: &str) -> Result<&'static str, ScaffoldError> {
 /// The starting spec of kind `kind` for directory `dir`: the bundled spec with its domain
 /// set to the directory itself and its name to the directory's (when that is a valid name).
 fn starter_spec(kind: &str, dir: &Path) -> String {
-    let (_, spec, domain_line) = STARTERS
+    let (_, spec, domain_line, origin) = STARTERS
         .iter()
         .find(|s| s.0 == kind)
         .expect("a starter per built-in kind (tested)");
@@ -79,8 +94,9 @@ fn starter_spec(kind: &str, dir: &Path) -> String {
         );
     }
     format!(
-        "// Written by `cas new {} --from {kind}` from the bundled `{spec}` spec; the domain is\n\
-         // this directory. Run: `cas experiment {}` (format: docs/spec-format.md).\n{text}",
+        "// Written by `cas new {} --from {kind}`: a copy of {origin} whose domain is this\n\
+         // directory (the comments below are the original's). Run: `cas experiment {}`\n\
+         // (format: docs/spec-format.md).\n{text}",
         dir.display(),
         dir.join(SPEC_FILE).display()
     )
@@ -126,15 +142,24 @@ mod tests {
     #[test]
     fn every_kind_scaffolds_a_directory_whose_spec_loads_its_domain() {
         let tmp = tempfile::tempdir().unwrap();
-        for (from, kind) in [
-            ("campus", "campus"),
-            ("av", "av-passing"),
-            ("generic", "generic"),
+        for (from, kind, origin) in [
+            ("campus", "campus", "domains/experiments/campus-single.ron"),
+            ("av", "av-passing", "domains/experiments/av-passing.ron"),
+            (
+                "generic",
+                "generic",
+                "domains/examples/five-state/experiment.ron",
+            ),
         ] {
             let dir = tmp.path().join(format!("my-{from}"));
             let written = scaffold(&dir, from).unwrap();
             assert!(written.contains(&dir.join("domain.ron")));
             let spec_path = dir.join(SPEC_FILE);
+            let text = std::fs::read_to_string(&spec_path).unwrap();
+            assert!(
+                text.contains(&format!("a copy of {origin} whose domain")),
+                "{text}"
+            );
             let loaded = LoadedSpec::resolve(spec_path.to_str().unwrap()).unwrap();
             assert_eq!(loaded.spec.name, format!("my-{from}"));
             assert_eq!(loaded.spec.domain, ".");
