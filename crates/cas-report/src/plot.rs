@@ -311,6 +311,53 @@ fn draw_band_line<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
+/// Level-optimality over `subset` per episode, in percent (mean, stderr); `None` where no
+/// trial had a state of the subset.
+fn lo_percent(m: &Metrics, subset: Subset) -> Vec<(f64, Option<(f64, f64)>)> {
+    m.level_optimality
+        .iter()
+        .filter(|r| r.subset == subset)
+        .map(|r| {
+            (
+                f64::from(r.episode),
+                r.mean.zip(r.stderr).map(|(m, s)| (100.0 * m, 100.0 * s)),
+            )
+        })
+        .collect()
+}
+
+/// A band and a line per contiguous stretch of `points` (gaps where a value is `None`),
+/// labelled `label` once in the legend.
+fn draw_gapped_band_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: &[(f64, Option<(f64, f64)>)],
+    colour: RGBColor,
+    alpha: f64,
+    label: &str,
+) -> Result<(), String> {
+    let pieces = runs(points);
+    for piece in &pieces {
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                band(piece),
+                colour.mix(alpha).filled(),
+            )))
+            .map_err(e2s)?;
+    }
+    for (k, piece) in pieces.iter().enumerate() {
+        let line = chart
+            .draw_series(LineSeries::new(
+                piece.iter().map(|&(x, m, _)| (x, m)),
+                colour.stroke_width(2),
+            ))
+            .map_err(e2s)?;
+        if k == 0 {
+            line.label(label.to_string()).legend(band_mark!(colour));
+        }
+    }
+    Ok(())
+}
+
 /// Rejects metrics files edited to hold `NaN` or `inf`, which no axis can show.
 fn check_finite(run_dir: &Path, m: &Metrics) -> Result<(), ReportError> {
     let dir = run_dir.join(METRICS_DIR);

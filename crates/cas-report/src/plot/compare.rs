@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::runs as contiguous_runs;
 use super::{
-    BLUE, Figure, GREEN, GREY, Header, ORANGE, PURPLE, SKY, VERMILLION, YELLOW, band, check_finite,
-    draw_band_line, e2s, ensure_font, episode_chart, legend, padded, render,
+    BLUE, Figure, GREEN, GREY, Header, ORANGE, PURPLE, SKY, VERMILLION, YELLOW, check_finite,
+    draw_band_line, draw_gapped_band_line, e2s, ensure_font, episode_chart, legend, lo_percent,
+    padded, render,
 };
 use crate::ReportError;
 use crate::fsio;
@@ -186,37 +186,7 @@ impl Comparison<'_> {
             episode_chart(area, self.last(), 0.0..105.0, 40, ("episode", y_desc), true)?;
         for (i, (label, m)) in self.runs.iter().enumerate() {
             let colour = run_colour(i);
-            let points: Vec<(f64, Option<(f64, f64)>)> = m
-                .level_optimality
-                .iter()
-                .filter(|r| r.subset == subset)
-                .map(|r| {
-                    (
-                        f64::from(r.episode),
-                        r.mean.zip(r.stderr).map(|(m, s)| (100.0 * m, 100.0 * s)),
-                    )
-                })
-                .collect();
-            let pieces = contiguous_runs(&points);
-            for piece in &pieces {
-                chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        band(piece),
-                        colour.mix(0.15).filled(),
-                    )))
-                    .map_err(e2s)?;
-            }
-            for (k, piece) in pieces.iter().enumerate() {
-                let line = chart
-                    .draw_series(LineSeries::new(
-                        piece.iter().map(|&(x, m, _)| (x, m)),
-                        colour.stroke_width(2),
-                    ))
-                    .map_err(e2s)?;
-                if k == 0 {
-                    line.label(label.to_string()).legend(band_mark!(colour));
-                }
-            }
+            draw_gapped_band_line(&mut chart, &lo_percent(m, subset), colour, 0.15, label)?;
         }
         legend(&mut chart, SeriesLabelPosition::LowerRight)
     }

@@ -181,39 +181,7 @@ impl Figure for LevelOptimality<'_> {
             (Subset::Visited, ORANGE, "visited states"),
             (Subset::Reachable, GREEN, "reachable states"),
         ] {
-            let points: Vec<(f64, Option<(f64, f64)>)> = m
-                .level_optimality
-                .iter()
-                .filter(|r| r.subset == subset)
-                .map(|r| {
-                    (
-                        f64::from(r.episode),
-                        r.mean.zip(r.stderr).map(|(m, s)| (100.0 * m, 100.0 * s)),
-                    )
-                })
-                .collect();
-            let runs = runs(&points);
-            for run in &runs {
-                chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        band(run),
-                        colour.mix(0.2).filled(),
-                    )))
-                    .map_err(e2s)?;
-            }
-            let mut labelled = false;
-            for run in &runs {
-                let anno = chart
-                    .draw_series(LineSeries::new(
-                        run.iter().map(|&(x, m, _)| (x, m)),
-                        colour.stroke_width(2),
-                    ))
-                    .map_err(e2s)?;
-                if !labelled {
-                    anno.label(name).legend(band_mark!(colour));
-                    labelled = true;
-                }
-            }
+            draw_gapped_band_line(&mut chart, &lo_percent(m, subset), colour, 0.2, name)?;
         }
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
 
