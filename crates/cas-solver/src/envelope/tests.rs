@@ -357,11 +357,21 @@ proptest! {
         let x = lao.values[start.index()];
         let y = full.values[start.index()];
         prop_assert!((x - y).abs() <= 1e-8 * y.max(1.0), "{} vs {}", x, y);
-        // Every method drives the envelope solves to the same answer (value iteration's
-        // stopping rule certifies nothing, so the others keep the tight precision).
-        let c = SolverConfig { method: Method::ALL[method], ..cfg(Envelope::Greedy, 1e-10) };
+        // Every method drives the envelope solves to the same answer: the certified ones
+        // within their proven bounds at 1e-7 (1e-10 is below what their rounding allowance can
+        // prove at these values: the seed in proptest-regressions/envelope/tests.txt), value
+        // iteration, whose stopping rule certifies nothing, at the tight precision.
+        let me = Method::ALL[method];
+        let precision = if me == Method::ValueIteration { 1e-10 } else { 1e-7 };
+        let c = SolverConfig { method: me, ..cfg(Envelope::Greedy, precision) };
         let other = crate::solve(&m, &c).unwrap();
-        prop_assert!((other.values[start.index()] - y).abs() <= 1e-8 * y.max(1.0));
+        let x = other.values[start.index()];
+        let slack = if me == Method::ValueIteration {
+            1e-8 * y.max(1.0)
+        } else {
+            other.precision_bound + full.precision_bound + 1e-9 * y.max(1.0)
+        };
+        prop_assert!((x - y).abs() <= slack, "{}: {} vs {}", me, x, y);
     }
 
     #[test]
