@@ -114,6 +114,9 @@ pub struct Agent {
     /// (κ class, level) pairs the human refused to grant or withdrew during the agent's
     /// lifetime (the trial), under [`GatedScope::Stationary`] and [`GatedScope::NewLevels`]:
     /// never asked for again.
+    ///
+    /// [`GatedScope::Stationary`]: crate::GatedScope::Stationary
+    /// [`GatedScope::NewLevels`]: crate::GatedScope::NewLevels
     refused: BTreeSet<(usize, Level)>,
     /// Which rows a grant or withdrawal applies to together.
     classes: KappaClasses,
@@ -136,6 +139,8 @@ struct Execution {
     forbidden: BTreeSet<(usize, Level)>,
     /// (domain row, level) pairs the human refused to grant in this episode
     /// ([`GatedScope::AllAdjacent`]).
+    ///
+    /// [`GatedScope::AllAdjacent`]: crate::GatedScope::AllAdjacent
     refused: BTreeSet<(usize, Level)>,
 }
 
@@ -222,6 +227,9 @@ impl Agent {
     /// during this agent's lifetime under [`GatedScope::Stationary`] or
     /// [`GatedScope::NewLevels`] (never asked for again); empty for an (s, a) that does not
     /// exist and under the other strategies.
+    ///
+    /// [`GatedScope::Stationary`]: crate::GatedScope::Stationary
+    /// [`GatedScope::NewLevels`]: crate::GatedScope::NewLevels
     pub fn refused(&self, s: StateId, a: ActionId) -> LevelSet {
         let Some(r) = self.kappa.row_index().row_of(s, a) else {
             return LevelSet::EMPTY;

@@ -5,7 +5,7 @@
 //!   so the loader checks each against the others and nothing is derived but the goals'
 //!   absorbing rows (which [`cas_domain::DomainBuilder`] adds).
 //! - Every problem is reported at the entry and field it is about (`file:line:col`), found
-//!   through an outline of the file ([`outline`]), not by searching for a name that may appear
+//!   through an outline of the file (module `outline`), not by searching for a name that may appear
 //!   in many entries.
 //! - "The goal is reachable" means more than the model check's "from the start": from every
 //!   state the agent can get to from a start, some goal must still be reachable, so the SSP of
