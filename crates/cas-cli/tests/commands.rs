@@ -51,6 +51,29 @@ fn inspect_prints_the_campus_sizes_and_kappa0() {
 }
 
 #[test]
+fn inspect_json_holds_the_same_numbers_as_the_text() {
+    let text = ok(&["inspect", "domains/campus"]);
+    let v: serde_json::Value =
+        serde_json::from_str(&ok(&["inspect", "domains/campus", "--json"])).unwrap();
+    assert_eq!(v["kind"], "campus");
+    assert_eq!(v["levels"][0]["name"], "none");
+    let rows = v["sizes"]["rows"].as_u64().unwrap();
+    assert!(rows > 0 && text.contains(&rows.to_string()), "{text}\n{v}");
+    // The κ₀ histogram counts every (s, a) pair once.
+    let pairs: u64 = v["kappa0"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["pairs"].as_u64().unwrap())
+        .sum();
+    assert!(pairs > 0);
+    for e in v["kappa0"].as_array().unwrap() {
+        let line = format!("{}", e["pairs"]);
+        assert!(text.contains(&line), "{line} in {text}");
+    }
+}
+
+#[test]
 fn inspect_prints_the_av_sizes_and_kappa0() {
     insta::assert_snapshot!("inspect_av_passing", ok(&["inspect", "domains/av-passing"]));
 }
