@@ -146,7 +146,7 @@ fn main() -> anyhow::Result<()> {
     // were taken at it (§6, AV: "actions solely taken in unsupervised autonomy").
     let (mut top_steps, mut top_taken) = (0, 0);
     for step in &log.steps {
-        let s_bar = StateId::new(step.state.index() * n_levels + step.level_before.index());
+        let s_bar = cas_compose::CasIndex::new(n_levels).state(step.state, step.level_before);
         if chi.optimal_levels(s_bar, step.action).contains(top) {
             top_steps += 1;
             top_taken += usize::from(step.level == top);

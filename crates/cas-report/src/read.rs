@@ -266,11 +266,13 @@ pub(crate) fn load_episodes(index: u32, path: &Path) -> Result<Vec<EpisodeRow>, 
             ));
         }
         for (name, value) in [
-            ("expected_cost", row.expected_cost),
-            ("realised_cost", row.realised_cost),
-            ("competence_cost", row.competence_cost.unwrap_or(0.0)),
+            ("expected_cost", Some(row.expected_cost)),
+            ("realised_cost", Some(row.realised_cost)),
+            ("competence_cost", row.competence_cost),
         ] {
-            if !value.is_finite() {
+            if let Some(value) = value
+                && !value.is_finite()
+            {
                 return Err(ReportError::row(
                     path,
                     Some(line),

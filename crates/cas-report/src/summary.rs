@@ -62,7 +62,7 @@ fn checkpoints(last: u32) -> Vec<u32> {
     out
 }
 
-fn pm(mean: f64, stderr: f64) -> String {
+pub(crate) fn pm(mean: f64, stderr: f64) -> String {
     format!("{mean:.1} ± {stderr:.1}")
 }
 

@@ -16,6 +16,7 @@ use crate::ReportError;
 use crate::fsio;
 use crate::metrics::{EpisodeStat, METRICS_DIR, Metrics};
 use crate::rows::Subset;
+use crate::summary::pm;
 
 /// The table [`compare`] writes.
 pub const COMPARE_TABLE: &str = "compare.md";
@@ -98,10 +99,11 @@ pub fn compare(runs: &[CompareRun], out: &Path) -> Result<CompareOutput, ReportE
 }
 
 /// `mean ± stderr`, in percent for fractions.
+/// `mean ± stderr`: fractions in percent as `summary.md` prints them ([`pm`]), other values
+/// with two decimals.
 fn cell(mean: Option<f64>, stderr: Option<f64>, percent: bool) -> String {
-    let k = if percent { 100.0 } else { 1.0 };
     match (mean, stderr) {
-        (Some(m), Some(s)) if percent => format!("{:.1} ± {:.1}", k * m, k * s),
+        (Some(m), Some(s)) if percent => pm(100.0 * m, 100.0 * s),
         (Some(m), Some(s)) => format!("{m:.2} ± {s:.2}"),
         _ => "—".to_string(),
     }
