@@ -10,7 +10,7 @@ use rand::{Rng, RngExt};
 
 use crate::explore::sample_index;
 use crate::observe::{EpisodeStart, ObservedHuman, StepStart, Unobserved};
-use crate::plan::{Compilation, Plan, Planner, SolveTimes, replan};
+use crate::plan::{Compilation, Plan, Planner, SolveTimes};
 use crate::{AgentConfig, AgentError, Exploration, World};
 
 /// One executed step.
@@ -528,7 +528,7 @@ impl Agent {
         let kappa = episode_kappa(&self.kappa, &exec.forbidden, world)?;
         let context = || format!("re-plan after a stop at state {s}");
         let cas = compose(world, &kappa, lambda, &context())?;
-        let (solution, seconds) = replan(
+        let (solution, seconds) = self.planner.replan(
             &cas,
             s_bar,
             &self.config.solver,

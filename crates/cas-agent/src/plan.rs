@@ -1,10 +1,12 @@
-//! Plans: composing, compiling (or refilling) and solving the CAS, with warm starts.
+//! Plans: compiling the CAS (or re-reading only where κ or λ̂ changed) and solving it, with
+//! warm starts.
 
 use std::time::Instant;
 
-use cas_autonomy::{AutonomyProfile, Level};
-use cas_compose::Cas;
-use cas_domain::{ActionId, Ssp, StateId, Successor};
+use cas_autonomy::{AutonomyProfile, Level, Levels};
+use cas_compose::{Cas, CasConfig};
+use cas_domain::{ActionId, DomainModel, Ssp, StateId, Successor};
+use cas_feedback::{FeedbackProfile, HumanCost, HumanTransition};
 use cas_solver::{
     Solution, SolveCache, SolverConfig, SparseSsp, WarmStart, solve_cached, solve_warm,
 };
@@ -90,7 +92,8 @@ impl Ssp for Rooted<'_, '_> {
     }
 }
 
-/// The compiled episode-start model, kept so the next episode can refill it.
+/// The compiled episode-start model, kept so the next episode (and this episode's re-plans)
+/// can start from it.
 #[derive(Clone, Debug)]
 struct Compiled {
     model: SparseSsp,
@@ -100,6 +103,106 @@ struct Compiled {
     kappa: AutonomyProfile,
     /// The goal mask over domain states (the pattern of goal rows).
     goals: Vec<bool>,
+    /// λ̂ the model's numbers were read under.
+    feedback: FeedbackProfile,
+    /// The rest of what the model's rows were read from; `None` when μ cannot tell whether it
+    /// changed ([`cas_autonomy::AutonomyCost::fingerprint`]), and then every row is re-read.
+    world: Option<WorldKey>,
+}
+
+/// What the rows of a composed CAS depend on besides κ and λ̂: the domain's dynamics and
+/// goals, ℒ, μ (by its fingerprint), ρ, τ and `cas.ron`. While they are equal, a kept model
+/// needs only the rows of the states where κ or λ̂ changed.
+#[derive(Clone, Debug)]
+struct WorldKey {
+    domain: DomainModel,
+    levels: Levels,
+    autonomy_cost: String,
+    human_cost: HumanCost,
+    human_transition: HumanTransition,
+    config: CasConfig,
+}
+
+impl WorldKey {
+    fn of(cas: &Cas<'_>) -> Option<WorldKey> {
+        let p = cas.parts();
+        Some(WorldKey {
+            autonomy_cost: p.autonomy_cost.fingerprint()?,
+            domain: p.domain.clone(),
+            levels: p.levels.clone(),
+            human_cost: p.human_cost.clone(),
+            human_transition: p.human_transition.clone(),
+            config: *p.config,
+        })
+    }
+
+    fn matches(&self, cas: &Cas<'_>) -> bool {
+        let p = cas.parts();
+        p.autonomy_cost.fingerprint().as_deref() == Some(self.autonomy_cost.as_str())
+            && *p.levels == self.levels
+            && *p.human_cost == self.human_cost
+            && *p.human_transition == self.human_transition
+            && *p.config == self.config
+            && same_dynamics(p.domain, &self.domain)
+    }
+}
+
+/// Whether two domain models have the same goals, rows, costs and successors (their names,
+/// features and initial states aside): the parts of a domain a CAS row is made of.
+fn same_dynamics(a: &DomainModel, b: &DomainModel) -> bool {
+    let states = (0..a.n_states()).map(StateId::new);
+    a.n_states() == b.n_states()
+        && a.n_rows() == b.n_rows()
+        && states
+            .clone()
+            .all(|s| a.is_goal(s) == b.is_goal(s) && a.rows(s) == b.rows(s))
+        && (0..a.n_rows()).all(|r| {
+            a.row_action(r) == b.row_action(r)
+                && a.row_cost(r).to_bits() == b.row_cost(r).to_bits()
+                && a.row_successors(r) == b.row_successors(r)
+        })
+}
+
+/// The CAS states (s, l), every level l, of the domain states owning `rows` (domain rows in
+/// κ's layout), ascending and without repeats.
+fn cas_states_of(cas: &Cas<'_>, rows: impl IntoIterator<Item = usize>) -> Vec<StateId> {
+    let p = cas.parts();
+    let index = p.kappa.row_index();
+    let mut domain: Vec<StateId> = rows.into_iter().map(|r| index.row_state(r)).collect();
+    domain.sort_unstable();
+    domain.dedup();
+    let cas_index = cas.index();
+    let mut out: Vec<StateId> = domain
+        .iter()
+        .flat_map(|&s| p.levels.iter().map(move |l| cas_index.state(s, l)))
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// In debug builds (the tests), that a reused `model` is what a compile of `m` gives: the
+/// invariant every reuse path rests on (release builds trust it).
+fn debug_check_reuse(model: &SparseSsp, m: &dyn Ssp) {
+    if cfg!(debug_assertions) {
+        let fresh = SparseSsp::compile(m);
+        assert!(
+            fresh.is_ok_and(|fresh| fresh.same_model(model)),
+            "a reused model differs from a compile of the same CAS"
+        );
+    }
+}
+
+/// The rows (in κ's layout) where `before` and `after` allow other levels.
+fn kappa_changes(before: &AutonomyProfile, after: &AutonomyProfile) -> Vec<usize> {
+    before
+        .rows()
+        .iter()
+        .zip(after.rows())
+        .enumerate()
+        .filter(|(_, (x, y))| x != y)
+        .map(|(r, _)| r)
+        .collect()
 }
 
 /// The last episode-start solution, the warm start of the next one.
@@ -115,8 +218,12 @@ struct Warm {
 pub enum Compilation {
     /// Compiled anew (first episode, κ changed, new goal, or a refill was refused).
     Compiled,
-    /// The previous model refilled with the new λ̂ (same sparsity pattern).
+    /// The previous model refilled with the new λ̂ (same sparsity pattern): every row, or,
+    /// while the rest of the world is the same, the rows of the states where λ̂ changed.
     Refilled,
+    /// The previous model with the rows of the states where κ or λ̂ changed compiled anew and
+    /// every other row kept (the rest of the world the same).
+    Updated,
 }
 
 /// Wall-clock seconds of every solve an agent ran, by kind. For speed reports only: timings
@@ -128,7 +235,8 @@ pub struct SolveTimes {
     pub warm: Vec<f64>,
     /// Episode-start solves without a usable hint (the first episode for a goal).
     pub cold: Vec<f64>,
-    /// Re-plans within an episode after a ⊖ or ⊘ (always compiled anew, warm-started).
+    /// Re-plans within an episode after a ⊖ or ⊘ (warm-started; the episode's model with the
+    /// changed states' rows compiled anew).
     pub replan: Vec<f64>,
 }
 
@@ -164,41 +272,50 @@ fn goal_mask(cas: &Cas<'_>) -> Vec<bool> {
 }
 
 impl Planner {
-    /// Plans an episode: refills the last model when κ and the goals are unchanged (the
-    /// sparsity pattern is then the same, since estimators keep λ̂ strictly inside (0, 1)),
-    /// else compiles; solves warm from the last episode-start solution for the same goals (values
-    /// for other goals are no hint), cold for a goal not seen among the last [`WARM_GOALS`].
+    /// Plans an episode from the last episode's model when it can: with the same goals and
+    /// the rest of the world the same ([`WorldKey`]), only the rows of the states where κ or
+    /// λ̂ changed are read (refilled in place when κ did not change, compiled into a copy
+    /// when it did); with the same goals and κ, every row is refilled (the sparsity pattern
+    /// is then the same, since estimators keep λ̂ strictly inside (0, 1)); else it compiles.
+    /// Either way the model is the one a compile would give. It solves warm from the last
+    /// episode-start solution for the same goals (values for other goals are no hint), cold
+    /// for a goal not seen among the last [`WARM_GOALS`].
     pub fn plan_episode(
         &mut self,
         cas: &Cas<'_>,
         cfg: &SolverConfig,
     ) -> Result<(Solution, Compilation), AgentError> {
         let context = "episode start";
-        let kappa = cas.parts().kappa;
         let goals = goal_mask(cas);
-        let mut how = Compilation::Compiled;
-        let refilled = match self.compiled.as_mut() {
-            Some(c) if c.kappa == *kappa && c.goals == goals => c.model.refill(cas).is_ok(),
-            _ => false,
+        let how = match self.compiled.as_mut() {
+            Some(c) if c.goals == goals => c.reuse(cas),
+            _ => None,
         };
-        if refilled {
-            how = Compilation::Refilled;
-        } else {
-            let model = SparseSsp::compile(cas).map_err(|source| AgentError::Compile {
-                context: context.to_string(),
-                source,
-            })?;
-            self.compiled = Some(Compiled {
-                model,
-                cache: SolveCache::new(),
-                kappa: kappa.clone(),
-                goals: goals.clone(),
-            });
-        }
+        let how = match how {
+            Some(how) => how,
+            None => {
+                let model = SparseSsp::compile(cas).map_err(|source| AgentError::Compile {
+                    context: context.to_string(),
+                    source,
+                })?;
+                self.compiled = Some(Compiled {
+                    model,
+                    cache: SolveCache::new(),
+                    kappa: cas.parts().kappa.clone(),
+                    goals: goals.clone(),
+                    feedback: cas.parts().feedback.clone(),
+                    world: WorldKey::of(cas),
+                });
+                Compilation::Compiled
+            }
+        };
         let compiled = self
             .compiled
             .as_mut()
             .expect("both branches above leave `self.compiled` set");
+        if how != Compilation::Compiled {
+            debug_check_reuse(&compiled.model, cas);
+        }
         let hit = self.warm.iter().position(|w| w.goals == goals);
         let hint = hit.map(|k| &self.warm[k]);
         let warm = WarmStart {
@@ -230,30 +347,96 @@ impl Planner {
         );
         Ok((solution, how))
     }
+
+    /// Solves `cas` from the CAS state `start` (a re-plan: κ changed, or a level was stopped),
+    /// warm-started from `values` and `policy`. The model is this episode's, with the rows of
+    /// the states where κ changed since the episode start compiled anew, when the rest is the
+    /// same as at the episode start; else it is compiled. Returns the solve's wall seconds.
+    pub(crate) fn replan(
+        &self,
+        cas: &Cas<'_>,
+        start: StateId,
+        cfg: &SolverConfig,
+        values: &[f64],
+        policy: &[Option<ActionId>],
+        context: impl Fn() -> String,
+    ) -> Result<(Solution, f64), AgentError> {
+        let rooted = Rooted { cas, start };
+        let kept = self
+            .compiled
+            .as_ref()
+            .and_then(|c| c.updated_for(cas, &rooted));
+        let model = match kept {
+            Some(model) => {
+                debug_check_reuse(&model, &rooted);
+                model
+            }
+            None => SparseSsp::compile(&rooted).map_err(|source| AgentError::Compile {
+                context: context(),
+                source,
+            })?,
+        };
+        let warm = WarmStart {
+            values: Some(values),
+            policy: Some(policy),
+        };
+        let started = Instant::now();
+        let solution = solve_warm(&model, cfg, &warm)
+            .map_err(|source| AgentError::solve(context(), source))
+            .and_then(|s| AgentError::check_finite(&context, s))?;
+        Ok((solution, started.elapsed().as_secs_f64()))
+    }
 }
 
-/// Solves `cas` from the CAS state `start` (a re-plan), warm-started from `values` and
-/// `policy`; always compiles (κ changed).
-pub(crate) fn replan(
-    cas: &Cas<'_>,
-    start: StateId,
-    cfg: &SolverConfig,
-    values: &[f64],
-    policy: &[Option<ActionId>],
-    context: impl Fn() -> String,
-) -> Result<(Solution, f64), AgentError> {
-    let model =
-        SparseSsp::compile(&Rooted { cas, start }).map_err(|source| AgentError::Compile {
-            context: context(),
-            source,
-        })?;
-    let warm = WarmStart {
-        values: Some(values),
-        policy: Some(policy),
-    };
-    let started = Instant::now();
-    let solution = solve_warm(&model, cfg, &warm)
-        .map_err(|source| AgentError::solve(context(), source))
-        .and_then(|s| AgentError::check_finite(&context, s))?;
-    Ok((solution, started.elapsed().as_secs_f64()))
+impl Compiled {
+    /// The states of `cas` whose rows differ from the kept model's, and whether κ changed
+    /// at any of them; `None` if the world or the goals differ, or λ̂ has another layout.
+    fn changes(&self, cas: &Cas<'_>) -> Option<(Vec<StateId>, bool)> {
+        if self.goals != goal_mask(cas) || !self.world.as_ref()?.matches(cas) {
+            return None;
+        }
+        let p = cas.parts();
+        let mut rows = self.feedback.changed_rows(p.feedback)?;
+        let kappa = kappa_changes(&self.kappa, p.kappa);
+        let kappa_changed = !kappa.is_empty();
+        rows.extend(kappa);
+        Some((cas_states_of(cas, rows), kappa_changed))
+    }
+
+    /// Brings the kept model up to `cas` (a new episode with the same goals) by the cheapest
+    /// way that gives what a compile would: re-reading the changed states, or refilling every
+    /// row when κ is unchanged but the world cannot be compared. `None`: compile.
+    fn reuse(&mut self, cas: &Cas<'_>) -> Option<Compilation> {
+        let p = cas.parts();
+        let how = match self.changes(cas) {
+            Some((states, false)) => {
+                self.model.refill_states(cas, &states).ok()?;
+                Compilation::Refilled
+            }
+            Some((states, true)) => {
+                self.model = self.model.updated(cas, &states).ok()?;
+                self.cache = SolveCache::new();
+                self.kappa = p.kappa.clone();
+                Compilation::Updated
+            }
+            None if self.kappa == *p.kappa => {
+                self.model.refill(cas).ok()?;
+                self.world = WorldKey::of(cas);
+                Compilation::Refilled
+            }
+            None => return None,
+        };
+        if self.feedback != *p.feedback {
+            self.feedback = p.feedback.clone();
+        }
+        Some(how)
+    }
+
+    /// The kept model with the rows of the states where `rooted` differs compiled anew (a
+    /// re-plan within the episode the model was made for); `None` if it cannot be told
+    /// where they differ.
+    fn updated_for(&self, cas: &Cas<'_>, rooted: &Rooted<'_, '_>) -> Option<SparseSsp> {
+        let (states, _) = self.changes(cas)?;
+        self.model.updated(rooted, &states).ok()
+    }
 }

@@ -12,6 +12,17 @@ use crate::Level;
 pub trait AutonomyCost {
     /// μ(s, `previous`, a, `next`).
     fn cost(&self, s: StateId, previous: Level, a: ActionId, next: Level) -> f64;
+
+    /// A text two μ share exactly when they charge the same everywhere, if this μ can give
+    /// one cheaply; `None` (the default) if it cannot.
+    ///
+    /// A caller that keeps a model composed under one μ (the agent's planner, between
+    /// episodes) re-reads only the rows whose κ or λ changed while the fingerprint is `Some`
+    /// and the same, and every row otherwise; so `None` is always correct, only slower. An
+    /// implementation must include its type and every parameter in the text.
+    fn fingerprint(&self) -> Option<String> {
+        None
+    }
 }
 
 /// μ(s, l, a, l′) = `switch_cost` · [l ≠ l′]: a flat cost for changing level (levels.ron's
@@ -30,6 +41,11 @@ impl AutonomyCost for SwitchCost {
             self.switch_cost
         }
     }
+
+    fn fingerprint(&self) -> Option<String> {
+        // The bits, so that two costs that print alike but differ are told apart.
+        Some(format!("SwitchCost({:#x})", self.switch_cost.to_bits()))
+    }
 }
 
 #[cfg(test)]
@@ -44,5 +60,20 @@ mod tests {
         assert_eq!(mu.cost(s, Level::new(1), a, Level::new(3)), 0.25);
         let dynamic: &dyn AutonomyCost = &mu;
         assert_eq!(dynamic.cost(s, Level::new(3), a, Level::new(0)), 0.25);
+    }
+
+    #[test]
+    fn a_fingerprint_tells_switch_costs_apart_and_defaults_to_none() {
+        let print = |c: f64| SwitchCost { switch_cost: c }.fingerprint();
+        assert_eq!(print(0.25), print(0.25));
+        assert_ne!(print(0.25), print(0.25 + 1e-15));
+        assert_ne!(print(0.0), print(-0.0));
+        struct Opaque;
+        impl AutonomyCost for Opaque {
+            fn cost(&self, _: StateId, _: Level, _: ActionId, _: Level) -> f64 {
+                1.0
+            }
+        }
+        assert_eq!(Opaque.fingerprint(), None);
     }
 }

@@ -73,6 +73,27 @@ impl FeedbackProfile {
         })
     }
 
+    /// The rows whose λ differs from `other`'s at some level, compared bit for bit,
+    /// ascending; `None` if `other` was made for another row layout or level set.
+    ///
+    /// A caller that keeps a model composed under `other` re-reads only these rows
+    /// (the agent's planner between episodes).
+    pub fn changed_rows(&self, other: &FeedbackProfile) -> Option<Vec<usize>> {
+        if self.index != other.index || self.modes != other.modes {
+            return None;
+        }
+        let n_levels = self.modes.len().max(1);
+        let rows = self
+            .proceed
+            .chunks(n_levels)
+            .zip(other.proceed.chunks(n_levels))
+            .enumerate()
+            .filter(|(_, (a, b))| a.iter().zip(*b).any(|(x, y)| x.to_bits() != y.to_bits()))
+            .map(|(r, _)| r)
+            .collect();
+        Some(rows)
+    }
+
     /// The row layout this profile was made for.
     pub fn row_index(&self) -> &RowIndex {
         &self.index
@@ -171,6 +192,33 @@ impl FeedbackProfile {
 mod tests {
     use super::*;
     use crate::testutil::campus;
+
+    #[test]
+    fn changed_rows_are_the_rows_whose_lambda_moved_at_some_level() {
+        let dm = campus();
+        let levels = Levels::paper();
+        let base = FeedbackProfile::uniform(&dm, &levels);
+        assert_eq!(base.changed_rows(&base), Some(vec![]));
+        let door = dm.state_id("door").unwrap();
+        let open = dm.action_id("open").unwrap();
+        let mut moved = base.clone();
+        moved.set(door, open, Level::new(2), 0.75).unwrap();
+        let row = base.row_index().row_of(door, open).unwrap();
+        assert_eq!(moved.changed_rows(&base), Some(vec![row]));
+        assert_eq!(base.changed_rows(&moved), Some(vec![row]));
+        // Another level set: no comparison.
+        let three = Levels::new(
+            [
+                ("a", Mode::Manual),
+                ("b", Mode::Verified),
+                ("c", Mode::Unsupervised),
+            ],
+            cas_autonomy::Adjacency::Ordered,
+        )
+        .unwrap();
+        let other = FeedbackProfile::uniform(&dm, &three);
+        assert_eq!(base.changed_rows(&other), None);
+    }
 
     #[test]
     fn uniform_and_pointwise_profiles() {

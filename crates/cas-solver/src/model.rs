@@ -1,6 +1,7 @@
 //! The compiled model: CSR over state-action rows, validated once, refillable in place.
 
 mod error;
+mod update;
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -116,6 +117,113 @@ fn read_row(
     Ok(c)
 }
 
+/// s₀ of `m`, checked to be one of its `n` states.
+fn checked_initial(m: &dyn Ssp, n: usize) -> Result<StateId, CompileError> {
+    let initial = m.initial_state();
+    if initial.index() >= n {
+        return Err(CompileError::InitialStateOutOfRange {
+            state: initial,
+            n_states: n,
+        });
+    }
+    Ok(initial)
+}
+
+/// A [`SparseSsp`] under construction, state by state: rows read from an [`Ssp`] (validated)
+/// or copied from a compiled model.
+struct Builder {
+    goal: Vec<bool>,
+    state_row: Vec<usize>,
+    row_nz: Vec<usize>,
+    row_action: Vec<ActionId>,
+    cost: Vec<f64>,
+    col: Vec<u32>,
+    prob: Vec<f64>,
+    actions: Vec<ActionId>,
+    succ: Vec<Successor>,
+}
+
+impl Builder {
+    /// For `n` states, about `rows` rows and `nnz` successor entries.
+    fn with_capacity(n: usize, rows: usize, nnz: usize) -> Builder {
+        let mut state_row = Vec::with_capacity(n + 1);
+        state_row.push(0);
+        let mut row_nz = Vec::with_capacity(rows + 1);
+        row_nz.push(0);
+        Builder {
+            goal: Vec::with_capacity(n),
+            state_row,
+            row_nz,
+            row_action: Vec::with_capacity(rows),
+            cost: Vec::with_capacity(rows),
+            col: Vec::with_capacity(nnz),
+            prob: Vec::with_capacity(nnz),
+            actions: Vec::new(),
+            succ: Vec::new(),
+        }
+    }
+
+    /// Reads and validates the rows of the non-goal state `s` of `m` (of `n` states).
+    fn read_state(&mut self, m: &dyn Ssp, n: usize, s: StateId) -> Result<(), CompileError> {
+        self.actions.clear();
+        m.actions(s, &mut self.actions);
+        if self.actions.is_empty() {
+            return Err(CompileError::NoActions { state: s });
+        }
+        if self.actions.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(CompileError::ActionsNotAscending { state: s });
+        }
+        for &a in &self.actions {
+            let c = read_row(m, n, s, a, &mut self.succ)?;
+            self.col.extend(self.succ.iter().map(|t| t.state.raw()));
+            self.prob.extend(self.succ.iter().map(|t| t.prob));
+            self.row_nz.push(self.col.len());
+            self.row_action.push(a);
+            self.cost.push(c);
+        }
+        Ok(())
+    }
+
+    /// Copies the rows of state `s` from `from`.
+    fn copy_state(&mut self, from: &SparseSsp, s: StateId) {
+        for r in from.rows(s) {
+            let nz = from.nz(r);
+            self.col.extend_from_slice(&from.csr.col[nz.clone()]);
+            self.prob.extend_from_slice(&from.csr.prob[nz]);
+            self.row_nz.push(self.col.len());
+            self.row_action.push(from.row_action[r]);
+            self.cost.push(from.csr.cost[r]);
+        }
+    }
+
+    /// Closes the current state's rows.
+    fn end_state(&mut self) {
+        self.state_row.push(self.row_action.len());
+    }
+
+    fn finish(self, initial: StateId) -> Result<SparseSsp, CompileError> {
+        if self.row_action.len() >= u32::MAX as usize {
+            return Err(CompileError::TooLarge {
+                what: "state-action rows",
+            });
+        }
+        Ok(SparseSsp {
+            csr: Csr {
+                state_row: self.state_row,
+                row_nz: self.row_nz,
+                cost: self.cost,
+                col: self.col,
+                prob: self.prob,
+            },
+            initial,
+            goal: self.goal,
+            row_action: self.row_action,
+            pattern: new_stamp(),
+            numbers: new_stamp(),
+        })
+    }
+}
+
 impl SparseSsp {
     /// Compiles `m`, validating it against the [`Ssp`] contract.
     ///
@@ -126,142 +234,33 @@ impl SparseSsp {
     /// order. The actions of goal states are ignored.
     pub fn compile(m: &dyn Ssp) -> Result<SparseSsp, CompileError> {
         let n = m.n_states();
-        let initial = m.initial_state();
-        if initial.index() >= n {
-            return Err(CompileError::InitialStateOutOfRange {
-                state: initial,
-                n_states: n,
-            });
-        }
-        let mut goal = Vec::with_capacity(n);
-        let mut state_row = Vec::with_capacity(n + 1);
-        state_row.push(0usize);
-        let mut row_nz = vec![0usize];
-        let mut row_action = Vec::new();
-        let mut cost = Vec::new();
-        let mut col: Vec<u32> = Vec::new();
-        let mut prob: Vec<f64> = Vec::new();
-        let mut actions: Vec<ActionId> = Vec::new();
-        let mut succ: Vec<Successor> = Vec::new();
+        let initial = checked_initial(m, n)?;
+        let mut b = Builder::with_capacity(n, 0, 0);
         for i in 0..n {
             let s = StateId::new(i);
             let is_goal = m.is_goal(s);
-            goal.push(is_goal);
+            b.goal.push(is_goal);
             if !is_goal {
-                actions.clear();
-                m.actions(s, &mut actions);
-                if actions.is_empty() {
-                    return Err(CompileError::NoActions { state: s });
-                }
-                if actions.windows(2).any(|w| w[0] >= w[1]) {
-                    return Err(CompileError::ActionsNotAscending { state: s });
-                }
-                for &a in &actions {
-                    let c = read_row(m, n, s, a, &mut succ)?;
-                    col.extend(succ.iter().map(|t| t.state.raw()));
-                    prob.extend(succ.iter().map(|t| t.prob));
-                    row_nz.push(col.len());
-                    row_action.push(a);
-                    cost.push(c);
-                }
+                b.read_state(m, n, s)?;
             }
-            state_row.push(row_action.len());
+            b.end_state();
         }
-        if row_action.len() >= u32::MAX as usize {
-            return Err(CompileError::TooLarge {
-                what: "state-action rows",
-            });
-        }
-        Ok(SparseSsp {
-            csr: Csr {
-                state_row,
-                row_nz,
-                cost,
-                col,
-                prob,
-            },
-            initial,
-            goal,
-            row_action,
-            pattern: new_stamp(),
-            numbers: new_stamp(),
-        })
+        b.finish(initial)
     }
 
-    /// Replaces probabilities and costs with those of `m`, which must have the same pattern:
-    /// the same state count, goals, actions per state and successor set per (s, a) (after
-    /// coalescing). The initial state may change.
-    ///
-    /// On error `self` is unchanged. Validation is the same as in [`SparseSsp::compile`].
-    pub fn refill(&mut self, m: &dyn Ssp) -> Result<(), CompileError> {
-        let n = self.n_states();
-        if m.n_states() != n {
-            return Err(CompileError::PatternChanged {
-                state: None,
-                detail: format!("the model has {} states instead of {n}", m.n_states()),
-            });
-        }
-        let initial = m.initial_state();
-        if initial.index() >= n {
-            return Err(CompileError::InitialStateOutOfRange {
-                state: initial,
-                n_states: n,
-            });
-        }
-        let mut cost = Vec::with_capacity(self.csr.cost.len());
-        let mut prob = Vec::with_capacity(self.csr.prob.len());
-        let mut actions: Vec<ActionId> = Vec::new();
-        let mut succ: Vec<Successor> = Vec::new();
-        for i in 0..n {
-            let s = StateId::new(i);
-            if m.is_goal(s) != self.goal[i] {
-                return Err(CompileError::PatternChanged {
-                    state: Some(s),
-                    detail: if self.goal[i] {
-                        "the goal state is no longer a goal".to_string()
-                    } else {
-                        "the state became a goal".to_string()
-                    },
-                });
-            }
-            if self.goal[i] {
-                continue;
-            }
-            actions.clear();
-            m.actions(s, &mut actions);
-            let rows = self.rows(s);
-            if actions.as_slice() != &self.row_action[rows.clone()] {
-                return Err(CompileError::PatternChanged {
-                    state: Some(s),
-                    detail: format!(
-                        "the actions are {:?} instead of {:?}",
-                        actions, &self.row_action[rows]
-                    ),
-                });
-            }
-            for (r, &a) in rows.zip(&actions) {
-                let c = read_row(m, n, s, a, &mut succ)?;
-                let nz = self.nz(r);
-                let same = succ.len() == nz.len()
-                    && succ
-                        .iter()
-                        .zip(&self.csr.col[nz])
-                        .all(|(t, &j)| t.state.raw() == j);
-                if !same {
-                    return Err(CompileError::PatternChanged {
-                        state: Some(s),
-                        detail: format!("the successor set of action {a} changed"),
-                    });
-                }
-                prob.extend(succ.iter().map(|t| t.prob));
-                cost.push(c);
-            }
-        }
-        self.csr.cost = cost;
-        self.csr.prob = prob;
-        self.initial = initial;
-        self.numbers = new_stamp();
-        Ok(())
+    /// Whether `other` is the same model, bit for bit: states, goals, initial state, rows,
+    /// actions, successors, probabilities and costs (what a compile of the same [`Ssp`]
+    /// gives twice). Which solve caches each belongs to is not compared.
+    pub fn same_model(&self, other: &SparseSsp) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        self.initial == other.initial
+            && self.goal == other.goal
+            && self.row_action == other.row_action
+            && self.csr.state_row == other.csr.state_row
+            && self.csr.row_nz == other.csr.row_nz
+            && self.csr.col == other.csr.col
+            && bits(&self.csr.prob) == bits(&other.csr.prob)
+            && bits(&self.csr.cost) == bits(&other.csr.cost)
     }
 
     /// The number of states (goal states included).

@@ -496,6 +496,19 @@ fn every_grant_comes_from_a_permission() {
     assert!(n_grants > 0);
     assert_eq!(*agent.kappa(), expected);
     assert_eq!(human.permit_calls.len(), n_grants);
+    // After an episode with grants the next plan compiles only the rows of the granted
+    // states anew; after one without, it re-reads only where λ̂ moved. (Debug builds check
+    // each such model against a fresh compile.)
+    assert_eq!(logs[0].compilation, Compilation::Compiled);
+    for pair in logs.windows(2) {
+        let expected = if pair[0].kappa_changes.is_empty() {
+            Compilation::Refilled
+        } else {
+            Compilation::Updated
+        };
+        assert_eq!(pair[1].compilation, expected);
+    }
+    assert!(logs.iter().any(|l| l.compilation == Compilation::Updated));
 }
 
 #[test]
