@@ -136,49 +136,66 @@ impl WorldKey {
         })
     }
 
-    fn matches(&self, cas: &Cas<'_>) -> bool {
+    /// The domain states where `cas`'s domain differs from this one's (goals, rows' costs
+    /// and successors); `None` if anything else differs, or the row layouts do.
+    fn changes(&self, cas: &Cas<'_>) -> Option<Vec<StateId>> {
         let p = cas.parts();
-        p.autonomy_cost.fingerprint().as_deref() == Some(self.autonomy_cost.as_str())
+        let same = p.autonomy_cost.fingerprint().as_deref() == Some(self.autonomy_cost.as_str())
             && *p.levels == self.levels
             && *p.human_cost == self.human_cost
             && *p.human_transition == self.human_transition
-            && *p.config == self.config
-            && same_dynamics(p.domain, &self.domain)
+            && *p.config == self.config;
+        if same {
+            dynamics_changes(&self.domain, p.domain)
+        } else {
+            None
+        }
     }
 }
 
-/// Whether two domain models have the same goals, rows, costs and successors (their names,
-/// features and initial states aside): the parts of a domain a CAS row is made of.
-fn same_dynamics(a: &DomainModel, b: &DomainModel) -> bool {
-    let states = (0..a.n_states()).map(StateId::new);
-    a.n_states() == b.n_states()
-        && a.n_rows() == b.n_rows()
-        && states
-            .clone()
-            .all(|s| a.is_goal(s) == b.is_goal(s) && a.rows(s) == b.rows(s))
-        && (0..a.n_rows()).all(|r| {
-            a.row_action(r) == b.row_action(r)
-                && a.row_cost(r).to_bits() == b.row_cost(r).to_bits()
-                && a.row_successors(r) == b.row_successors(r)
-        })
+/// The states where `b`'s goal flag, or the cost or successors of a row, differ from `a`'s
+/// (names, features and initial states aside: a CAS row is made of none of them); `None` if
+/// the two have other row layouts (state count, actions per state).
+fn dynamics_changes(a: &DomainModel, b: &DomainModel) -> Option<Vec<StateId>> {
+    if a.n_states() != b.n_states() || a.n_rows() != b.n_rows() {
+        return None;
+    }
+    let mut changed = Vec::new();
+    for s in (0..a.n_states()).map(StateId::new) {
+        let rows = a.rows(s);
+        if rows != b.rows(s) || rows.clone().any(|r| a.row_action(r) != b.row_action(r)) {
+            return None;
+        }
+        let differs = a.is_goal(s) != b.is_goal(s)
+            || rows.into_iter().any(|r| {
+                a.row_cost(r).to_bits() != b.row_cost(r).to_bits()
+                    || a.row_successors(r) != b.row_successors(r)
+            });
+        if differs {
+            changed.push(s);
+        }
+    }
+    Some(changed)
 }
 
-/// The CAS states (s, l), every level l, of the domain states owning `rows` (domain rows in
-/// κ's layout), ascending and without repeats.
-fn cas_states_of(cas: &Cas<'_>, rows: impl IntoIterator<Item = usize>) -> Vec<StateId> {
+/// The CAS states (s, l), every level l, of the domain states `domain` and of those owning
+/// `rows` (domain rows in κ's layout), ascending and without repeats.
+fn cas_states_of(
+    cas: &Cas<'_>,
+    domain: Vec<StateId>,
+    rows: impl IntoIterator<Item = usize>,
+) -> Vec<StateId> {
     let p = cas.parts();
     let index = p.kappa.row_index();
-    let mut domain: Vec<StateId> = rows.into_iter().map(|r| index.row_state(r)).collect();
+    let mut domain = domain;
+    domain.extend(rows.into_iter().map(|r| index.row_state(r)));
     domain.sort_unstable();
     domain.dedup();
     let cas_index = cas.index();
-    let mut out: Vec<StateId> = domain
+    domain
         .iter()
         .flat_map(|&s| p.levels.iter().map(move |l| cas_index.state(s, l)))
-        .collect();
-    out.sort_unstable();
-    out.dedup();
-    out
+        .collect()
 }
 
 /// In debug builds (the tests), that a reused `model` is what a compile of `m` gives: the
@@ -216,13 +233,15 @@ struct Warm {
 /// How an episode-start plan was obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Compilation {
-    /// Compiled anew (first episode, κ changed, new goal, or a refill was refused).
+    /// Compiled anew: the first episode, or a world that differs from the last episode's in
+    /// more than κ, λ̂ and the domain's goals and rows (another ℒ, μ, ρ, τ or `cas.ron`, a μ
+    /// without a fingerprint, another row layout).
     Compiled,
-    /// The previous model refilled with the new λ̂ (same sparsity pattern): every row, or,
-    /// while the rest of the world is the same, the rows of the states where λ̂ changed.
+    /// The previous model refilled with the new λ̂ (same sparsity pattern): the rows of the
+    /// states where λ̂ changed, or every row when the rest of the world cannot be compared.
     Refilled,
-    /// The previous model with the rows of the states where κ or λ̂ changed compiled anew and
-    /// every other row kept (the rest of the world the same).
+    /// The previous model with the rows of the states where κ, λ̂ or the domain (a new goal)
+    /// changed compiled anew and every other row kept.
     Updated,
 }
 
@@ -272,11 +291,12 @@ fn goal_mask(cas: &Cas<'_>) -> Vec<bool> {
 }
 
 impl Planner {
-    /// Plans an episode from the last episode's model when it can: with the same goals and
-    /// the rest of the world the same ([`WorldKey`]), only the rows of the states where κ or
-    /// λ̂ changed are read (refilled in place when κ did not change, compiled into a copy
-    /// when it did); with the same goals and κ, every row is refilled (the sparsity pattern
-    /// is then the same, since estimators keep λ̂ strictly inside (0, 1)); else it compiles.
+    /// Plans an episode from the last episode's model when it can: while the rest of the world
+    /// is the same ([`WorldKey`]), only the rows of the states where κ, λ̂ or the domain's
+    /// goals and rows changed are read (refilled in place when only λ̂ changed, compiled into
+    /// a copy otherwise); with the same goals and κ, every row is refilled (the sparsity
+    /// pattern is then the same, since estimators keep λ̂ strictly inside (0, 1)); else it
+    /// compiles.
     /// Either way the model is the one a compile would give. It solves warm from the last
     /// episode-start solution for the same goals (values for other goals are no hint), cold
     /// for a goal not seen among the last [`WARM_GOALS`].
@@ -287,10 +307,7 @@ impl Planner {
     ) -> Result<(Solution, Compilation), AgentError> {
         let context = "episode start";
         let goals = goal_mask(cas);
-        let how = match self.compiled.as_mut() {
-            Some(c) if c.goals == goals => c.reuse(cas),
-            _ => None,
-        };
+        let how = self.compiled.as_mut().and_then(|c| c.reuse(cas));
         let how = match how {
             Some(how) => how,
             None => {
@@ -388,44 +405,65 @@ impl Planner {
     }
 }
 
+/// Where a CAS differs from a kept model.
+struct Changes {
+    /// κ changed at some row.
+    kappa: bool,
+    /// The domain's goals or rows changed at some state.
+    domain: bool,
+    /// The CAS states whose rows must be read again: of the domain states that changed, and
+    /// of those owning a row where κ or λ̂ changed.
+    states: Vec<StateId>,
+}
+
 impl Compiled {
-    /// The states of `cas` whose rows differ from the kept model's, and whether κ changed
-    /// at any of them; `None` if the world or the goals differ, or λ̂ has another layout.
-    fn changes(&self, cas: &Cas<'_>) -> Option<(Vec<StateId>, bool)> {
-        if self.goals != goal_mask(cas) || !self.world.as_ref()?.matches(cas) {
-            return None;
-        }
+    /// Where `cas` differs from the kept model; `None` if anything but κ, λ̂ and the
+    /// domain's goals and rows differs, or λ̂ has another layout.
+    fn changes(&self, cas: &Cas<'_>) -> Option<Changes> {
+        let domain = self.world.as_ref()?.changes(cas)?;
         let p = cas.parts();
-        let mut rows = self.feedback.changed_rows(p.feedback)?;
+        let lambda = self.feedback.changed_rows(p.feedback)?;
         let kappa = kappa_changes(&self.kappa, p.kappa);
-        let kappa_changed = !kappa.is_empty();
-        rows.extend(kappa);
-        Some((cas_states_of(cas, rows), kappa_changed))
+        Some(Changes {
+            kappa: !kappa.is_empty(),
+            domain: !domain.is_empty(),
+            states: cas_states_of(cas, domain, lambda.into_iter().chain(kappa)),
+        })
     }
 
-    /// Brings the kept model up to `cas` (a new episode with the same goals) by the cheapest
-    /// way that gives what a compile would: re-reading the changed states, or refilling every
-    /// row when κ is unchanged but the world cannot be compared. `None`: compile.
+    /// Brings the kept model up to `cas` (a new episode) by the cheapest way that gives what
+    /// a compile would: re-reading the changed states (in place when their pattern is the
+    /// same), or refilling every row when the goals and κ are the same but the rest of the
+    /// world cannot be compared. `None`: compile.
     fn reuse(&mut self, cas: &Cas<'_>) -> Option<Compilation> {
         let p = cas.parts();
+        let goals = goal_mask(cas);
         let how = match self.changes(cas) {
-            Some((states, false)) => {
-                self.model.refill_states(cas, &states).ok()?;
+            Some(c) if !c.kappa && !c.domain => {
+                self.model.refill_states(cas, &c.states).ok()?;
                 Compilation::Refilled
             }
-            Some((states, true)) => {
-                self.model = self.model.updated(cas, &states).ok()?;
+            Some(c) => {
+                self.model = self.model.updated(cas, &c.states).ok()?;
                 self.cache = SolveCache::new();
-                self.kappa = p.kappa.clone();
+                if c.kappa {
+                    self.kappa = p.kappa.clone();
+                }
+                if let Some(world) = self.world.as_mut()
+                    && c.domain
+                {
+                    world.domain = p.domain.clone();
+                }
                 Compilation::Updated
             }
-            None if self.kappa == *p.kappa => {
+            None if self.kappa == *p.kappa && self.goals == goals => {
                 self.model.refill(cas).ok()?;
                 self.world = WorldKey::of(cas);
                 Compilation::Refilled
             }
             None => return None,
         };
+        self.goals = goals;
         if self.feedback != *p.feedback {
             self.feedback = p.feedback.clone();
         }
@@ -436,7 +474,7 @@ impl Compiled {
     /// re-plan within the episode the model was made for); `None` if it cannot be told
     /// where they differ.
     fn updated_for(&self, cas: &Cas<'_>, rooted: &Rooted<'_, '_>) -> Option<SparseSsp> {
-        let (states, _) = self.changes(cas)?;
-        self.model.updated(rooted, &states).ok()
+        let changes = self.changes(cas)?;
+        self.model.updated(rooted, &changes.states).ok()
     }
 }

@@ -208,16 +208,23 @@ fn a_goal_seen_before_starts_warm_from_its_own_last_solution() {
     let kappa0 = far.kappa0(&["unsupervised"]);
     let mut agent = Agent::new(kappa0, far.estimator(), config(Exploration::Off));
     let mut human = ScriptedHuman::default();
-    let costs: Vec<f64> = [&far, &near, &far, &near, &near]
+    let (costs, compilations): (Vec<f64>, Vec<Compilation>) = [&far, &near, &far, &near, &near]
         .iter()
         .enumerate()
         .map(|(k, f)| {
             let log = agent
                 .run_episode(&f.world(), &mut human, &mut rng(k as u64))
                 .unwrap();
-            log.expected_cost
+            (log.expected_cost, log.compilation)
         })
-        .collect();
+        .unzip();
+    // A change of goal re-reads only the states whose goal flag changed; the same goal again,
+    // only where λ̂ moved.
+    use Compilation::{Compiled, Refilled, Updated};
+    assert_eq!(
+        compilations,
+        [Compiled, Updated, Updated, Updated, Refilled]
+    );
     // Only the first episode for each goal set is cold: the next ones find that goal's hint,
     // although another goal was solved in between.
     let times = agent.solve_times();
