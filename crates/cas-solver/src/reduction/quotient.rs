@@ -120,21 +120,30 @@ impl Quotient {
         }
         let n = layer.len();
         let internal = mecs.map(|mc| mc.internal.as_slice());
+        // The model's sizes bound the quotient's; reserving them spares the copies of growing
+        // (a tenth of an agent's CPU went to them).
+        let (rows, nnz) = (m.n_rows(), m.n_transitions());
+        let mut row_nz = Vec::with_capacity(rows + 1);
+        row_nz.push(0);
         let mut csr = Csr {
             state_row: Vec::with_capacity(n + 1),
-            row_nz: vec![0],
-            cost: Vec::new(),
-            col: Vec::new(),
-            prob: Vec::new(),
+            row_nz,
+            cost: Vec::with_capacity(rows),
+            col: Vec::with_capacity(nnz),
+            prob: Vec::with_capacity(nnz),
         };
         csr.state_row.push(0);
-        let mut row_orig = Vec::new();
-        let mut goal_mass = Vec::new();
+        let mut row_orig = Vec::with_capacity(rows);
+        let mut goal_mass = Vec::with_capacity(rows);
         let mut scratch: Vec<(u32, f64)> = Vec::new();
-        let mut gather = mecs.is_none().then(|| Gather {
-            src: Vec::new(),
-            goal_start: vec![0],
-            goal_src: Vec::new(),
+        let mut gather = mecs.is_none().then(|| {
+            let mut goal_start = Vec::with_capacity(rows + 1);
+            goal_start.push(0);
+            Gather {
+                src: Vec::with_capacity(nnz),
+                goal_start,
+                goal_src: Vec::new(),
+            }
         });
         for c in 0..n {
             for &s in &members[member_start[c]..member_start[c + 1]] {
