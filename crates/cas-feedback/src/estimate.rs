@@ -192,7 +192,7 @@ fn clamp(p: f64) -> f64 {
 ///
 /// With `prior` = 1 this is the authors' initial data of one "yes" and one "no" row per
 /// combination.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct CountsEstimator {
     levels: Levels,
     key: Vec<usize>,
@@ -201,6 +201,22 @@ pub struct CountsEstimator {
     /// (action, level, key codes) → [proceeded, stopped].
     counts: BTreeMap<(ActionId, Level, Vec<u16>), [f64; 2]>,
     n_observations: usize,
+    /// The last profile built, with the key codes of every state it was built over.
+    last: Option<(FeedbackProfile, Vec<u16>)>,
+    /// The counts changed since `last` was built: (action, level) → key codes.
+    dirty: BTreeMap<(ActionId, Level), Vec<Vec<u16>>>,
+}
+
+/// Two count models are equal when their settings and counts are: what they predict.
+impl PartialEq for CountsEstimator {
+    fn eq(&self, other: &CountsEstimator) -> bool {
+        self.levels == other.levels
+            && self.key == other.key
+            && self.prior.to_bits() == other.prior.to_bits()
+            && self.copy_verified_to_supervised == other.copy_verified_to_supervised
+            && self.counts == other.counts
+            && self.n_observations == other.n_observations
+    }
 }
 
 impl CountsEstimator {
@@ -228,7 +244,19 @@ impl CountsEstimator {
             copy_verified_to_supervised,
             counts: BTreeMap::new(),
             n_observations: 0,
+            last: None,
+            dirty: BTreeMap::new(),
         })
+    }
+
+    /// The key codes of every state of `dm`, `key.len()` per state.
+    fn keys_of(&self, dm: &DomainModel) -> Vec<u16> {
+        (0..dm.n_states())
+            .flat_map(|i| {
+                let codes = dm.feature_codes(StateId::new(i));
+                self.key.iter().map(move |&f| codes[f])
+            })
+            .collect()
     }
 
     fn key_of(&self, dm: &DomainModel, s: StateId) -> Vec<u16> {
@@ -267,12 +295,52 @@ impl FeedbackEstimator for CountsEstimator {
         )? {
             let c = self.counts.entry((a, l, key.clone())).or_default();
             c[usize::from(!proceeded)] += 1.0;
+            let dirty = self.dirty.entry((a, l)).or_default();
+            if !dirty.contains(&key) {
+                dirty.push(key.clone());
+            }
         }
         self.n_observations += 1;
         Ok(())
     }
 
     fn fit(&mut self) {}
+
+    /// The last profile with only the rows whose counts changed since recomputed, when `dm`
+    /// has the same rows and key codes as the domain it was built for (a retargeted task
+    /// model has); else every row. The values are those of the default method.
+    fn profile(&mut self, dm: &DomainModel) -> FeedbackProfile {
+        let keys = self.keys_of(dm);
+        let dirty = std::mem::take(&mut self.dirty);
+        let k = self.key.len();
+        let profile = match self.last.take() {
+            Some((mut profile, old)) if old == keys && profile.row_index().matches(dm) => {
+                let index = profile.row_index().clone();
+                for r in 0..index.n_rows() {
+                    let (s, a) = (index.row_state(r), index.row_action(r));
+                    let key = &keys[s.index() * k..(s.index() + 1) * k];
+                    for l in self.levels.iter() {
+                        let changed = dirty
+                            .get(&(a, l))
+                            .is_some_and(|ks| ks.iter().any(|x| x.as_slice() == key));
+                        if changed {
+                            let p = self.predict(dm, s, a, l).proceed();
+                            profile
+                                .set(s, a, l, p)
+                                .expect("a row and level of the profile");
+                        }
+                    }
+                }
+                profile
+            }
+            _ => FeedbackProfile::from_fn(dm, &self.levels, |s, a, l| {
+                self.predict(dm, s, a, l).proceed()
+            })
+            .expect("estimators predict probabilities"),
+        };
+        self.last = Some((profile.clone(), keys));
+        profile
+    }
 
     fn predict(&self, dm: &DomainModel, s: StateId, a: ActionId, level: Level) -> SignalDist {
         let [yes, no] = self.counts(dm, s, a, level);

@@ -220,3 +220,50 @@ proptest! {
         }
     }
 }
+
+/// λ̂ for every row and level, as the trait's default `profile` builds it.
+fn full_profile(est: &CountsEstimator, dm: &DomainModel) -> FeedbackProfile {
+    FeedbackProfile::from_fn(dm, est.levels(), |s, a, l| {
+        est.predict(dm, s, a, l).proceed()
+    })
+    .unwrap()
+}
+
+proptest! {
+    /// The count model rebuilds only the rows whose counts changed; the profile it returns
+    /// must be, bit for bit, the full rebuild, after any observations, on the domain or a
+    /// retargeted copy of it, and keyed on any features.
+    #[test]
+    fn incremental_counts_profiles_equal_full_rebuilds(
+        batches in prop::collection::vec(
+            prop::collection::vec((0usize..5, 0usize..4, 1usize..3, any::<bool>()), 0..6),
+            1..6,
+        ),
+        by_region in any::<bool>(),
+        retarget in any::<bool>(),
+    ) {
+        let base = campus();
+        let retargeted = base.with_task(StateId::new(1), [StateId::new(3)]).unwrap();
+        let levels = Levels::paper();
+        let key: &[&str] = if by_region { &["obstacle", "region"] } else { &["obstacle"] };
+        let mut est = CountsEstimator::new(&base, &levels, key, 1.0, true).unwrap();
+        for (k, batch) in batches.iter().enumerate() {
+            let dm = if retarget && k % 2 == 1 { &retargeted } else { &base };
+            for &(s, a, l, yes) in batch {
+                let (s, a, l) = (StateId::new(s), ActionId::new(a), Level::new(l));
+                if dm.row_of(s, a).is_none() {
+                    continue;
+                }
+                let signal = match (l.index(), yes) {
+                    (1, true) => Signal::Approve,
+                    (1, false) => Signal::Disapprove,
+                    (_, true) => Signal::None,
+                    (_, false) => Signal::Override,
+                };
+                est.observe(dm, s, a, l, signal).unwrap();
+            }
+            let profile = est.profile(dm);
+            prop_assert_eq!(&profile, &full_profile(&est, dm));
+        }
+    }
+}
