@@ -1,6 +1,6 @@
 //! `cas list`: the bundled experiments and the registered domain kinds, one line each.
 
-use cas_experiment::domain::KINDS;
+use cas_experiment::domain::kinds;
 use cas_experiment::spec::BUILTIN;
 
 /// Arguments of `cas list` (none).
@@ -40,8 +40,9 @@ pub fn listing() -> String {
         out.push_str(&format!("  {name:<width$}  {}\n", description(text)));
     }
     out.push_str("\nDomain kinds (domain.ron's `kind`; cas new DIR --from KIND):\n");
-    let width = KINDS.iter().map(|k| k.name.len()).max().unwrap_or(0);
-    for k in &KINDS {
+    let kinds = kinds();
+    let width = kinds.iter().map(|k| k.name.len()).max().unwrap_or(0);
+    for k in &kinds {
         out.push_str(&format!("  {:<width$}  {}\n", k.name, k.description));
     }
     out

@@ -25,10 +25,17 @@ use crate::domain::TaskDomain;
 /// The κ₀ file a domain directory is loaded with unless another is named.
 pub const DEFAULT_KAPPA: &str = "kappa.ron";
 
-/// The domain directories compiled into the crate ([`DomainBundle::bundled`]), by the kind
-/// they are of: `domains/campus/`, `domains/av-passing/` and, for `generic`, the toy
-/// `domains/examples/five-state/`.
-pub const BUNDLED_DOMAINS: [&str; 3] = ["campus", "av-passing", "generic"];
+/// The kinds whose domain directory is compiled in ([`DomainBundle::bundled`]), in
+/// [`crate::domain::kinds`] order: `campus` (`domains/campus/`), `av-passing`
+/// (`domains/av-passing/`), `generic` (the toy `domains/examples/five-state/`), then every
+/// registered kind with bundled files.
+pub fn bundled_domains() -> Vec<&'static str> {
+    crate::domain::kinds()
+        .into_iter()
+        .filter(|k| k.bundled.is_some())
+        .map(|k| k.name)
+        .collect()
+}
 
 /// The six files of a domain directory, in load order, with `kappa` as the κ₀ file.
 fn file_names(kappa: &str) -> [&str; 6] {
@@ -195,20 +202,21 @@ impl DomainBundle {
         DomainBundle::bundled("av-passing", DEFAULT_KAPPA)
     }
 
-    /// The bundled domain directory `domain` (one of [`BUNDLED_DOMAINS`]), with κ₀ from its
+    /// The bundled domain directory `domain` (one of [`bundled_domains`]), with κ₀ from its
     /// bundled file `kappa`.
     ///
     /// # Errors
     /// A domain or a κ₀ file that is not bundled (the message lists what is).
     pub fn bundled(domain: &str, kappa: &str) -> Result<DomainBundle, BundleError> {
         let Some((dir, files)) = crate::domain::kind(domain).and_then(|k| k.bundled) else {
-            let mean = crate::suggest::closest(domain, BUNDLED_DOMAINS);
+            let bundled = bundled_domains();
+            let mean = crate::suggest::closest(domain, bundled.iter().copied());
             return Err(BundleError {
                 problems: vec![Problem::Io {
                     path: PathBuf::from(domain),
                     message: format!(
                         "not a bundled domain (bundled: {}){}",
-                        BUNDLED_DOMAINS.join(", "),
+                        bundled.join(", "),
                         crate::suggest::did_you_mean(mean)
                     ),
                 }],
@@ -397,7 +405,7 @@ fn load_domain(src: &SourceFile) -> Result<Arc<dyn TaskDomain>, Vec<Problem>> {
         .map_err(|e| e.into_iter().map(Problem::File).collect::<Vec<_>>())?;
     let kind = match (&probe.kind, probe.map.0, probe.locations.0) {
         (Some(name), _, _) => crate::domain::kind(name).ok_or_else(|| {
-            let names: Vec<&str> = crate::domain::KINDS.iter().map(|k| k.name).collect();
+            let names: Vec<&str> = crate::domain::kinds().iter().map(|k| k.name).collect();
             vec![Problem::File(src.error_at(
                 "kind",
                 0,

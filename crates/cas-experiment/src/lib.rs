@@ -6,8 +6,9 @@
 //!
 //! # Design decisions
 //! - Every file of a domain directory is parsed by its owner crate; this crate only picks the
-//!   loader of the kind `domain.ron` names (`kind: "campus"`; [`domain::KINDS`]), and collects
-//!   every problem before failing. The runner, `cas inspect`/`solve`/`operate` see the domain
+//!   loader of the kind `domain.ron` names (`kind: "campus"`; [`domain::kinds`]: the built-in
+//!   kinds and those a downstream crate adds with [`domain::register`]), and collects every
+//!   problem before failing. The runner, `cas inspect`/`solve`/`operate` see the domain
 //!   only through the [`TaskDomain`] trait.
 //! - Randomness: trial K of a run with base seed B draws from `ChaCha8Rng::seed_from_u64(B)` on
 //!   streams 3K (the agent: execution and exploration), 3K + 1 (the simulated human's noise) and
@@ -30,7 +31,7 @@ pub mod suggest;
 pub mod sweep;
 
 pub use bundle::{BundleError, DomainBundle, Problem};
-pub use domain::{DomainKind, Picture, Task, TaskChoice, TaskDomain, TaskSpec};
+pub use domain::{DomainKind, Picture, RegisterError, Task, TaskChoice, TaskDomain, TaskSpec};
 pub use inspect::{Inspection, Lambda, SolveReport, inspect, solve_domain};
 pub use progress::ProgressMode;
 pub use run::{

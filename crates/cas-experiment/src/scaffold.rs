@@ -1,9 +1,11 @@
 //! `cas new DIR --from KIND`: a starting domain directory, written from a bundled one, with an
-//! experiment spec that runs from there.
+//! experiment spec that runs from there. Every kind with bundled files can be written: the
+//! built-in ones, and a registered kind, whose bundle carries its own [`SPEC_FILE`]
+//! ([`crate::domain::register`]).
 
 use std::path::{Path, PathBuf};
 
-use crate::domain::KINDS;
+use crate::domain::{DomainKind, kinds};
 use crate::spec::builtin;
 
 /// The spec a new directory of each kind starts from: (kind, the spec's `name`, its `domain`
@@ -38,9 +40,10 @@ pub const SPEC_FILE: &str = "experiment.ron";
 /// Why `cas new` wrote nothing (or stopped part way, for an I/O error).
 #[derive(Debug, thiserror::Error)]
 pub enum ScaffoldError {
-    /// `--from` names no kind.
-    #[error("unknown domain kind `{0}` (known: campus, av (or av-passing), generic){1}")]
-    UnknownKind(String, String),
+    /// `--from` names no kind with bundled files: the name, the kinds there are (as a list
+    /// for the message) and a did-you-mean.
+    #[error("unknown domain kind `{0}` (known: {1}){2}")]
+    UnknownKind(String, String, String),
     /// The directory exists and holds something.
     #[error(
         "{} already exists and is not empty: `cas new` writes a fresh directory and never \
@@ -53,33 +56,65 @@ pub enum ScaffoldError {
     Io(PathBuf, String),
 }
 
-/// The kind `from` names: a kind's name, or `av` for `av-passing`.
-fn kind_name(from: &str) -> Result<&'static str, ScaffoldError> {
+/// The kind `from` names with bundled files: a kind's name, or `av` for `av-passing`.
+fn kind_named(from: &str) -> Result<DomainKind, ScaffoldError> {
     let from = if from == "av" { "av-passing" } else { from };
-    KINDS
+    let bundled: Vec<DomainKind> = kinds()
+        .into_iter()
+        .filter(|k| k.bundled.is_some())
+        .collect();
+    bundled
         .iter()
         .find(|k| k.name == from)
-        .map(|k| k.name)
+        .copied()
         .ok_or_else(|| {
-            let names = KINDS.iter().map(|k| k.name).chain(["av"]);
+            let known: Vec<String> = bundled
+                .iter()
+                .map(|k| match k.name {
+                    "av-passing" => "av (or av-passing)".to_string(),
+                    name => name.to_string(),
+                })
+                .collect();
+            let names = bundled.iter().map(|k| k.name).chain(["av"]);
             ScaffoldError::UnknownKind(
                 from.to_string(),
+                known.join(", "),
                 crate::suggest::did_you_mean(crate::suggest::closest(from, names)),
             )
         })
 }
 
-/// The starting spec of kind `kind` for directory `dir`: the bundled spec with its domain
-/// set to the directory itself and its name to the directory's (when that is a valid name).
-fn starter_spec(kind: &str, dir: &Path) -> String {
-    let (_, spec, domain_line, origin) = STARTERS
-        .iter()
-        .find(|s| s.0 == kind)
-        .expect("a starter per built-in kind (tested)");
-    let text = match kind {
-        "generic" => FIVE_STATE_SPEC,
-        _ => builtin(spec).expect("the starters name bundled specs (tested)"),
-    };
+/// The starting spec of `kind` for directory `dir`: the bundled spec with its domain set to
+/// the directory itself and its name to the directory's (when that is a valid name). A
+/// built-in kind's is its experiment's ([`STARTERS`]), a registered kind's the [`SPEC_FILE`]
+/// of its bundle (whose domain is already `.`).
+fn starter_spec(kind: &DomainKind, dir: &Path) -> String {
+    let (spec, domain_line, origin, text): (String, &str, String, &str) =
+        match STARTERS.iter().find(|s| s.0 == kind.name) {
+            Some(&(name, spec, domain_line, origin)) => {
+                let text = match name {
+                    "generic" => FIVE_STATE_SPEC,
+                    _ => builtin(spec).expect("the starters name bundled specs (tested)"),
+                };
+                (spec.to_string(), domain_line, origin.to_string(), text)
+            }
+            None => {
+                let (label, files) = kind.bundled.expect("kind_named keeps bundled kinds");
+                let text = files
+                    .iter()
+                    .find(|(n, _)| *n == SPEC_FILE)
+                    .map(|(_, t)| *t)
+                    .expect("register checks a registered bundle has its spec");
+                let src = cas_domain::SourceFile::new(format!("{label}/{SPEC_FILE}"), text);
+                let name = crate::spec::LoadedSpec::parse(
+                    &src,
+                    crate::spec::SpecOrigin::File(PathBuf::from(src.name())),
+                )
+                .map(|l| l.spec.name)
+                .expect("register checks a registered bundle's spec parses");
+                (name, "domain: \".\",", format!("{label}/{SPEC_FILE}"), text)
+            }
+        };
     let mut text = text.replacen(domain_line, "domain: \".\",", 1);
     let dir_name = dir.file_name().and_then(|n| n.to_str()).unwrap_or("");
     if !dir_name.is_empty()
@@ -94,23 +129,24 @@ fn starter_spec(kind: &str, dir: &Path) -> String {
         );
     }
     format!(
-        "// Written by `cas new {} --from {kind}`: a copy of {origin} whose domain is this\n\
+        "// Written by `cas new {} --from {}`: a copy of {origin} whose domain is this\n\
          // directory (the comments below are the original's). Run: `cas experiment {}`\n\
          // (format: docs/spec-format.md).\n{text}",
         dir.display(),
+        kind.name,
         dir.join(SPEC_FILE).display()
     )
 }
 
-/// Writes a domain directory of kind `from` (`campus`, `av`/`av-passing`, `generic`) into
-/// `dir`: the bundled domain files of that kind and [`SPEC_FILE`], an experiment spec that runs
-/// from there. Returns the files written, in order.
+/// Writes a domain directory of kind `from` (`campus`, `av`/`av-passing`, `generic`, or a
+/// registered kind with bundled files) into `dir`: the bundled domain files of that kind and
+/// [`SPEC_FILE`], an experiment spec that runs from there. Returns the files written, in order.
 ///
 /// # Errors
 /// An unknown kind, a `dir` that exists and is not empty (nothing is written), or a file that
 /// cannot be written.
 pub fn scaffold(dir: &Path, from: &str) -> Result<Vec<PathBuf>, ScaffoldError> {
-    let kind = kind_name(from)?;
+    let kind = kind_named(from)?;
     let io = |path: &Path, e: std::io::Error| ScaffoldError::Io(path.to_path_buf(), e.to_string());
     if dir.exists() {
         let mut entries = std::fs::read_dir(dir).map_err(|e| io(dir, e))?;
@@ -119,17 +155,16 @@ pub fn scaffold(dir: &Path, from: &str) -> Result<Vec<PathBuf>, ScaffoldError> {
         }
     }
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
-    let (_, files) = crate::domain::kind(kind)
-        .and_then(|k| k.bundled)
-        .expect("every built-in kind is bundled (tested)");
+    let (_, files) = kind.bundled.expect("kind_named keeps bundled kinds");
     let mut written = Vec::new();
-    for (name, text) in files.iter() {
+    // A registered kind's bundle carries its spec; it is written below, pointed here.
+    for (name, text) in files.iter().filter(|(n, _)| *n != SPEC_FILE) {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| io(&path, e))?;
         written.push(path);
     }
     let path = dir.join(SPEC_FILE);
-    std::fs::write(&path, starter_spec(kind, dir)).map_err(|e| io(&path, e))?;
+    std::fs::write(&path, starter_spec(&kind, dir)).map_err(|e| io(&path, e))?;
     written.push(path);
     Ok(written)
 }
@@ -166,6 +201,59 @@ mod tests {
             let bundle = loaded.load_domain().unwrap();
             assert_eq!(bundle.domain.kind(), kind);
         }
+    }
+
+    #[test]
+    fn a_registered_kind_with_bundled_files_scaffolds_its_own_spec() {
+        let f = cas_generic::bundled::FILES;
+        const FILES: [(&str, &str); 7] = {
+            let f = cas_generic::bundled::FILES;
+            [
+                f[0],
+                f[1],
+                f[2],
+                f[3],
+                f[4],
+                f[5],
+                (SPEC_FILE, FIVE_STATE_SPEC),
+            ]
+        };
+        assert_eq!(FILES[..6], f);
+        crate::domain::register(DomainKind {
+            name: "scaffold-test",
+            bundled: Some(("elsewhere/scaffold-test", &FILES)),
+            ..crate::domain::kind("generic").unwrap()
+        })
+        .unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("mine");
+        let written = scaffold(&dir, "scaffold-test").unwrap();
+        assert_eq!(
+            written.len(),
+            7,
+            "six domain files and one spec: {written:?}"
+        );
+        let text = std::fs::read_to_string(dir.join(SPEC_FILE)).unwrap();
+        assert!(
+            text.starts_with(&format!(
+                "// Written by `cas new {} --from scaffold-test`: a copy of \
+                 elsewhere/scaffold-test/experiment.ron whose domain",
+                dir.display()
+            )),
+            "{text}"
+        );
+        let loaded = LoadedSpec::resolve(dir.join(SPEC_FILE).to_str().unwrap()).unwrap();
+        assert_eq!(loaded.spec.name, "mine");
+        assert_eq!(loaded.load_domain().unwrap().base_model().n_states(), 5);
+        let e = scaffold(&tmp.path().join("other"), "scaffold-tset")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("(known: campus, av (or av-passing), generic, ")
+                && e.contains(", scaffold-test")
+                && e.contains("did you mean `scaffold-test`"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -1,16 +1,20 @@
 //! [`TaskDomain`]: what the runner, `cas inspect`/`solve`/`operate` and the report need of a
 //! task domain, as a trait object; and the registry of the kinds a `domain.ron` may name
-//! ([`DomainKind`], [`KINDS`]).
+//! ([`DomainKind`]; [`kinds`] lists them, [`register`] adds a downstream crate's own).
 //!
 //! The runner asks a domain for its base model (every task model has the same states, ids and
 //! rows), the model of each episode's task, its own takeover τ (if it has one), the simulated
 //! human's truth, and, for plots and the operator, a state's grid cell and a picture of the
 //! world. The campus ([`cas_campus::Campus`]), the AV ([`cas_av::AvPassing`]) and the generic
-//! domain written out in RON ([`cas_generic::Generic`]) implement it.
+//! domain written out in RON ([`cas_generic::Generic`]) implement it; a downstream crate
+//! implements it for its own domain and registers a [`DomainKind`] for it (docs/own-kind.md).
 
 mod av;
 mod campus;
 mod generic;
+mod registry;
+
+pub use registry::{MAX_NAME_LEN, RegisterError, is_built_in, kind, kinds, register};
 
 pub use cas_av::AvPassing;
 pub use cas_campus::Campus;
@@ -44,11 +48,22 @@ pub enum TaskSpec {
     /// AV: a location drawn uniformly, every episode.
     RandomLocation,
     /// Generic: the domain's own task, a start drawn uniformly from `domain.ron`'s `start`
-    /// set (the one start, if it lists one) to its `goal` set, every episode.
+    /// set (the one start, if it lists one) to its `goal` set, every episode. A registered
+    /// kind may take it for its own task too.
     DomainTask,
 }
 
 impl TaskSpec {
+    /// Every variant's [`TaskSpec::name`], in declaration order: the tasks a
+    /// [`DomainKind`] may list.
+    pub const NAMES: [&'static str; 5] = [
+        "Fixed",
+        "RandomRooms",
+        "Location",
+        "RandomLocation",
+        "DomainTask",
+    ];
+
     /// The variant's name as a spec file spells it (`Fixed`, `RandomRooms`, …).
     pub fn name(&self) -> &'static str {
         match self {
@@ -194,7 +209,8 @@ pub trait TaskDomain: fmt::Debug + Send + Sync + Any {
     fn as_any(&self) -> &dyn Any;
 }
 
-/// A kind of domain a `domain.ron` may name with `kind: "…"`, and how it is loaded.
+/// A kind of domain a `domain.ron` may name with `kind: "…"`, and how it is loaded: one of the
+/// built-in kinds, or one a downstream crate adds with [`register`].
 #[derive(Clone, Copy)]
 pub struct DomainKind {
     /// The name `kind` gives.
@@ -205,7 +221,10 @@ pub struct DomainKind {
     pub tasks: &'static [&'static str],
     /// Its loader: every problem of the file, located.
     pub load: Loader,
-    /// The bundled domain directory of this kind: its label and its files (name, text).
+    /// The bundled domain directory of this kind: its label and its files (name, text), for
+    /// [`crate::DomainBundle::bundled`] and `cas new DIR --from NAME`. A registered kind's
+    /// must hold the six [`crate::bundle::DOMAIN_FILES`] and an experiment spec
+    /// [`crate::scaffold::SPEC_FILE`] whose `domain` is `"."` ([`register`] checks).
     pub bundled: Option<(&'static str, &'static [(&'static str, &'static str)])>,
 }
 
@@ -216,14 +235,6 @@ impl fmt::Debug for DomainKind {
             .field("tasks", &self.tasks)
             .finish_non_exhaustive()
     }
-}
-
-/// The kinds this workspace knows, in the order messages list them.
-pub const KINDS: [DomainKind; 3] = [campus::KIND, av::KIND, generic::KIND];
-
-/// The kind named `name`, if there is one.
-pub fn kind(name: &str) -> Option<&'static DomainKind> {
-    KINDS.iter().find(|k| k.name == name)
 }
 
 /// A loader's error that names no location, placed at the start of `src`'s file.
@@ -245,7 +256,7 @@ mod tests {
 
     #[test]
     fn every_kind_loads_its_bundled_directory_and_names_itself() {
-        for k in &KINDS {
+        for k in kinds().iter().filter(|k| is_built_in(k.name)) {
             assert!(k.bundled.is_some(), "every built-in kind is bundled");
             let bundle = DomainBundle::bundled(k.name, "kappa.ron").unwrap();
             assert_eq!(bundle.domain.kind(), k.name);
@@ -253,6 +264,21 @@ mod tests {
             assert!(kind(k.name).is_some_and(|found| found.name == k.name));
         }
         assert!(kind("gridworld").is_none());
+    }
+
+    #[test]
+    fn the_task_names_are_the_variants_names() {
+        let variants = [
+            TaskSpec::Fixed {
+                start: "a".into(),
+                goal: "b".into(),
+            },
+            TaskSpec::RandomRooms,
+            TaskSpec::Location("x".into()),
+            TaskSpec::RandomLocation,
+            TaskSpec::DomainTask,
+        ];
+        assert_eq!(variants.map(|t| t.name()), TaskSpec::NAMES);
     }
 
     #[test]

@@ -145,7 +145,7 @@ impl LoadedSpec {
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default();
                 match last.as_str() {
-                    name if crate::bundle::BUNDLED_DOMAINS.contains(&name) => {
+                    name if crate::bundle::bundled_domains().contains(&name) => {
                         DomainBundle::bundled(name, &spec.kappa)?
                     }
                     _ => {

@@ -370,7 +370,7 @@ impl ExperimentSpec {
         let at = |message: String| src.error_at("task", 0, message);
         let domain = &bundle.domain;
         if !domain.tasks().contains(&self.task.name()) {
-            let kinds: Vec<String> = crate::domain::KINDS
+            let kinds: Vec<String> = crate::domain::kinds()
                 .iter()
                 .map(|k| format!("{}: {}", k.name, k.tasks.join(", ")))
                 .collect();
