@@ -1,5 +1,6 @@
 //! Where this binary comes from, as `build.rs` recorded it at build time: `cas --version` prints
-//! it and every run's `manifest.json` records it ([`provenance`]).
+//! it and every run's `manifest.json` records it ([`provenance`]). For a downstream binary
+//! ([`crate::main_with`]) that is the cas-cli build it links, plus the kinds it registered.
 
 use std::sync::LazyLock;
 
@@ -37,7 +38,30 @@ pub fn provenance() -> Provenance {
             .filter(|f| !f.is_empty())
             .map(str::to_string)
             .collect(),
+        registered_kinds: registered_kinds(),
     }
+}
+
+/// The domain kinds registered at run time (a downstream binary's), in registration order.
+fn registered_kinds() -> Vec<String> {
+    cas_experiment::domain::kinds()
+        .into_iter()
+        .filter(|k| !cas_experiment::domain::is_built_in(k.name))
+        .map(|k| k.name.to_string())
+        .collect()
+}
+
+/// The line `--version` of a downstream binary ends with, naming the kinds it registered and
+/// what the lines above it describe; `None` for plain `cas`.
+pub fn registered_line() -> Option<String> {
+    let kinds = registered_kinds();
+    (!kinds.is_empty()).then(|| {
+        format!(
+            "registered kinds: {} (added by this binary; the lines above describe the cas-cli \
+             build it links, not the crate that registered them)",
+            kinds.join(", ")
+        )
+    })
 }
 
 /// `cas -V`: the version and the revision.

@@ -514,6 +514,10 @@ pub struct Provenance {
     pub profile: Option<String>,
     /// The binary crate's enabled cargo features.
     pub features: Vec<String>,
+    /// The domain kinds the binary registered besides the built-in ones
+    /// ([`crate::domain::register`]; empty for `cas` itself), whose code the revision above
+    /// does not cover. `manifest.json` lists them as `registered_kinds` when there are any.
+    pub registered_kinds: Vec<String>,
 }
 
 /// Copies `text` to `dir/name` (creating `dir`).

@@ -33,6 +33,9 @@ pub(super) struct Manifest<'a> {
     target: Option<&'a str>,
     build_profile: Option<&'a str>,
     features: &'a [String],
+    /// A downstream binary's own kinds; absent for `cas` (whose manifests are unchanged).
+    #[serde(skip_serializing_if = "<[String]>::is_empty")]
+    registered_kinds: &'a [String],
     threads: usize,
     argv: &'a [String],
     pub(super) status: RunStatus,
@@ -83,6 +86,7 @@ impl<'a> Manifest<'a> {
             target: options.provenance.target.as_deref(),
             build_profile: options.provenance.profile.as_deref(),
             features: &options.provenance.features,
+            registered_kinds: &options.provenance.registered_kinds,
             threads,
             argv: &options.argv,
             status,
