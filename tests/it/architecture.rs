@@ -31,16 +31,32 @@ fn normal_dependencies(manifest: &str) -> Vec<String> {
     deps
 }
 
-/// Every crate under crates/, and xtask, with its normal dependencies.
+/// The example crates outside crates/: (directory, package name).
+const EXAMPLES: [(&str, &str); 1] = [("examples/downstream-kind", "cas-example-downstream")];
+
+/// Every crate under crates/, xtask and the example crates, with its normal dependencies.
 fn crates() -> BTreeMap<String, Vec<String>> {
     let mut out = BTreeMap::new();
     let dirs = fs::read_dir(workspace_root().join("crates"))
         .unwrap()
-        .map(|e| e.unwrap().path())
-        .chain([workspace_root().join("xtask")]);
-    for dir in dirs {
+        .map(|e| {
+            let dir = e.unwrap().path();
+            let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+            (dir, name)
+        })
+        .chain([(workspace_root().join("xtask"), "xtask".to_string())])
+        .chain(
+            EXAMPLES
+                .iter()
+                .map(|(dir, name)| (workspace_root().join(dir), name.to_string())),
+        );
+    for (dir, name) in dirs {
         let manifest = fs::read_to_string(dir.join("Cargo.toml")).unwrap();
-        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            manifest.contains(&format!("name = \"{name}\"")),
+            "{} is not the package {name}",
+            dir.display()
+        );
         out.insert(name, normal_dependencies(&manifest));
     }
     out
@@ -91,6 +107,9 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
         // Automation: it builds and runs the `cas` binary and links none of the crates, so
         // `cargo xtask` compiles in seconds.
         "xtask" => &[],
+        // The example downstream crate: its own kind against the public API of the domain
+        // and experiment layers, run through cas-cli's library (docs/own-kind.md).
+        "cas-example-downstream" => &["cas-domain", "cas-experiment", "cas-cli"],
         "cas-cli" => return None,
         _ => return None,
     })

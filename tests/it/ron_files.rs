@@ -5,7 +5,9 @@
 //!   `cas_experiment::DomainBundle::load_dir`) or an experiment spec in `domains/experiments/`
 //!   or a domain directory's `experiment.ron` (as `cas new` writes; loaded with
 //!   `cas_experiment::LoadedSpec::resolve`, then its domain). Any other `.ron`
-//!   file fails the test: a new kind of file must be given a loader here on purpose.
+//!   file fails the test: a new kind of file must be given a loader here on purpose. The
+//!   example downstream kind `lift` (`examples/downstream-kind/`) is registered first, as its
+//!   binary does, so its domain directory loads too.
 //! * [`every_ron_example_in_the_docs_parses`]: each ```` ```ron ```` block of `docs/*.md` and
 //!   `crates/*/README.md` is loaded with the schema its first comment line or nearest
 //!   preceding heading names (`levels.ron`, `kappa.ron`, …), against the bundled campus.
@@ -70,8 +72,19 @@ fn ron_files(root: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// Registers the example downstream kind `lift` (once per process), so its domain directory
+/// under `examples/` loads as its binary `cas-lift` loads it.
+fn register_example_kinds() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        cas_experiment::domain::register(cas_example_downstream::KIND)
+            .expect("the example kind registers");
+    });
+}
+
 #[test]
 fn every_ron_file_in_the_repository_loads() {
+    register_example_kinds();
     let root = workspace_root();
     let files = ron_files(&root);
     let experiments = root.join("domains").join("experiments");
@@ -347,7 +360,8 @@ impl Context {
             Kind::Human => HumanTruth::load(src, dm, lv).map(drop).map_err(all),
             Kind::Domain => {
                 // By the fields each kind requires: a campus file has a `map`, an AV file
-                // `locations`, a generic file `states`.
+                // `locations`, a generic file `states`, the example downstream kind `lift`
+                // (docs/own-kind.md) `floors`.
                 let value: ron::Value = ron::from_str(src.text()).map_err(|e| s(&e))?;
                 let has = |field: &str| match &value {
                     ron::Value::Map(m) => m
@@ -361,8 +375,15 @@ impl Context {
                     AvPassing::from_sources(src).map(drop).map_err(|e| s(&e))
                 } else if has("states") {
                     Generic::from_sources(src).map(drop).map_err(|e| s(&e))
+                } else if has("floors") {
+                    cas_example_downstream::Lift::from_source(src)
+                        .map(drop)
+                        .map_err(all)
                 } else {
-                    Err("a domain.ron example with none of `map`, `locations`, `states`".into())
+                    Err(
+                        "a domain.ron example with none of `map`, `locations`, `states`, `floors`"
+                            .into(),
+                    )
                 }
             }
             Kind::Spec => LoadedSpec::parse(src, SpecOrigin::File(md.to_path_buf()))
