@@ -1,5 +1,5 @@
 use super::*;
-use crate::{ActionFilter, Pattern, PatternError};
+use crate::{ActionFilter, ActionId, Pattern, PatternError, Ssp, StateId, Successor};
 
 fn schema() -> FeatureSchema {
     FeatureSchema::new([
