@@ -4,7 +4,7 @@
 use std::fs;
 use std::path::Path;
 
-use cas_agent::feedback_log::{Answer, FeedbackLogWriter, HumanKind, record_of};
+use cas_agent::feedback_log::{Answer, FeedbackLogWriter, HumanKind, RecordContext, record_of};
 use cas_experiment::{DomainBundle, LoadedSpec, ProgressMode, RunOptions};
 use cas_feedback::Signal;
 
@@ -32,6 +32,12 @@ fn write_log(path: &Path) -> usize {
     );
     let mut w = FeedbackLogWriter::append(path).unwrap();
     let mut n = 0;
+    let operator = RecordContext {
+        dm,
+        levels,
+        human: HumanKind::Operator,
+        at: (0, 0, None),
+    };
     for i in 0..dm.n_states() {
         let s = cas_domain::StateId::new(i);
         let f = |name| dm.feature(s, name);
@@ -39,30 +45,19 @@ fn write_log(path: &Path) -> usize {
             continue;
         }
         for k in 0..20 {
-            let at = (0, 0, Some(k));
-            let r = record_of(
-                dm,
-                levels,
-                HumanKind::Operator,
-                at,
-                s,
-                open,
-                verified,
-                Answer::Signal(Signal::Approve),
-            );
+            let context = RecordContext {
+                at: (0, 0, Some(k)),
+                ..operator
+            };
+            let r = record_of(&context, s, open, verified, Answer::Signal(Signal::Approve));
             w.write(&r).unwrap();
             n += 1;
         }
-        let r = record_of(
-            dm,
-            levels,
-            HumanKind::Operator,
-            (0, 0, Some(20)),
-            s,
-            open,
-            supervised,
-            Answer::Permission(true),
-        );
+        let context = RecordContext {
+            at: (0, 0, Some(20)),
+            ..operator
+        };
+        let r = record_of(&context, s, open, supervised, Answer::Permission(true));
         w.write(&r).unwrap();
         n += 1;
     }

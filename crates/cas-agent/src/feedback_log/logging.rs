@@ -1,0 +1,170 @@
+//! [`LoggingHuman`]: any human, with every answer appended to a log.
+
+use cas_autonomy::{Level, Levels};
+use cas_domain::{ActionId, DomainModel, StateId};
+use cas_feedback::{Human, Signal};
+
+use super::record::{Answer, HumanKind, RecordContext, record_of};
+use super::write::FeedbackLogWriter;
+use crate::observe::{EpisodeStart, Observer, StepStart};
+use crate::{ObservedHuman, Step};
+
+/// Any human whose every answer is appended to a feedback log.
+///
+/// Set the trial and episode with [`LoggingHuman::set_episode`] before each episode; the step
+/// comes from the agent's hooks, so run episodes with
+/// [`crate::Agent::run_episode_observed`]. The hooks and the halt are forwarded to the inner
+/// human.
+pub struct LoggingHuman<'a, H> {
+    inner: H,
+    dm: &'a DomainModel,
+    levels: &'a Levels,
+    kind: HumanKind,
+    writer: FeedbackLogWriter,
+    trial: u32,
+    episode: u32,
+    step: Option<usize>,
+    failed: Option<String>,
+}
+
+impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
+    /// Wraps `inner`, recording its answers as `kind` with the states of `dm` (any task model
+    /// of the domain: they share states and features) into `writer`.
+    pub fn new(
+        inner: H,
+        dm: &'a DomainModel,
+        levels: &'a Levels,
+        kind: HumanKind,
+        writer: FeedbackLogWriter,
+    ) -> LoggingHuman<'a, H> {
+        LoggingHuman {
+            inner,
+            dm,
+            levels,
+            kind,
+            writer,
+            trial: 0,
+            episode: 0,
+            step: None,
+            failed: None,
+        }
+    }
+
+    /// The trial and episode the next answers belong to.
+    pub fn set_episode(&mut self, trial: u32, episode: u32) {
+        self.trial = trial;
+        self.episode = episode;
+        self.step = None;
+    }
+
+    /// The wrapped human.
+    pub fn inner(&self) -> &H {
+        &self.inner
+    }
+
+    /// The wrapped human, mutably.
+    pub fn inner_mut(&mut self) -> &mut H {
+        &mut self.inner
+    }
+
+    /// The writer (its path and the number of records written).
+    pub fn writer(&self) -> &FeedbackLogWriter {
+        &self.writer
+    }
+
+    /// The wrapped human and the writer.
+    pub fn into_parts(self) -> (H, FeedbackLogWriter) {
+        (self.inner, self.writer)
+    }
+
+    /// Records `answer` to the question shown at `asked`.
+    fn record(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        answer: Answer,
+        asked: jiff::Timestamp,
+    ) {
+        if self.failed.is_some() {
+            return;
+        }
+        let context = RecordContext {
+            dm: self.dm,
+            levels: self.levels,
+            human: self.kind,
+            at: (self.trial, self.episode, self.step),
+        };
+        let mut record = record_of(&context, s, a, level, answer);
+        record.asked = Some(asked);
+        // Only a signal can be silence; a stale flag must not make the log unreadable.
+        record.timeout = matches!(answer, Answer::Signal(_)) && self.inner.answered_by_timeout();
+        if let Err(e) = self.writer.write(&record) {
+            self.failed = Some(format!("cannot write the feedback log: {e}"));
+        }
+    }
+}
+
+impl<H: ObservedHuman> Human for LoggingHuman<'_, H> {
+    // The question is shown inside the inner human's call, so the time just before it is
+    // when the question was shown and the time just after is when it was answered.
+    fn feedback(&mut self, s: StateId, a: ActionId, level: Level, draw: f64) -> Signal {
+        let asked = jiff::Timestamp::now();
+        let signal = self.inner.feedback(s, a, level, draw);
+        // An answer given with a halt is discarded by the agent, so it is not training data.
+        if self.inner.halt().is_none() {
+            self.record(s, a, level, Answer::Signal(signal), asked);
+        }
+        signal
+    }
+
+    fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
+        let asked = jiff::Timestamp::now();
+        let granted = self.inner.permit(s, a, level);
+        if self.inner.halt().is_none() {
+            self.record(s, a, level, Answer::Permission(granted), asked);
+        }
+        granted
+    }
+
+    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
+        let asked = jiff::Timestamp::now();
+        let withdrawn = self.inner.withdraw(s, a, level, signal);
+        if self.inner.halt().is_none() {
+            self.record(s, a, level, Answer::Withdrawal(withdrawn), asked);
+        }
+        withdrawn
+    }
+}
+
+impl<H: ObservedHuman> Observer for LoggingHuman<'_, H> {
+    fn episode_started(&mut self, start: &EpisodeStart<'_>) {
+        self.inner.episode_started(start);
+    }
+
+    fn step_started(&mut self, at: &StepStart) {
+        self.step = Some(at.step);
+        self.inner.step_started(at);
+    }
+
+    fn acting(&mut self, at: &StepStart, level: Level) {
+        self.inner.acting(at, level);
+    }
+
+    fn step_finished(&mut self, step: &Step) {
+        self.inner.step_finished(step);
+    }
+
+    fn kappa_update_started(&mut self) {
+        self.step = None;
+        self.inner.kappa_update_started();
+    }
+
+    fn halt(&mut self) -> Option<String> {
+        self.failed.clone().or_else(|| self.inner.halt())
+    }
+
+    fn answered_by_timeout(&mut self) -> bool {
+        self.inner.answered_by_timeout()
+    }
+}
