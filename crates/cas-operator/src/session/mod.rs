@@ -1,23 +1,31 @@
 //! [`Session`]: one agent, set up from an experiment spec or a domain directory, run for a few
 //! episodes with any human, every answer logged, the outcome saved in `session.json`.
 
-use std::path::{Path, PathBuf};
+mod human;
+mod record;
+
+use std::path::Path;
 
 use cas_agent::{
-    Agent, AgentConfig, AgentError, EpisodeStart, Exploration, FeedbackLog, GatedScope, LogError,
-    ObservedHuman, Observer, Step, StepStart, WarmStart, World, estimator_for, warm_start,
+    Agent, AgentConfig, AgentError, Exploration, FeedbackLog, GatedScope, LogError, Step,
+    WarmStart, World, estimator_for, warm_start,
 };
 use cas_autonomy::{AutonomyProfile, Level};
-use cas_domain::{ActionId, DomainModel, Ssp, StateId};
+use cas_domain::{DomainModel, Ssp};
 use cas_experiment::spec::TaskSpec;
 use cas_experiment::{BundleError, DomainBundle, LoadedSpec, SpecError, TaskChoice};
-use cas_feedback::{Human, Signal};
 use cas_solver::SolverConfig;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
-use serde::Serialize;
 
 use crate::OperatorError;
+
+use human::Tracker;
+pub use human::{Deferred, ReviewHuman, SessionHuman};
+pub use record::{
+    EpisodeRecord, KappaRecord, PermissionRecord, ReviewRecord, SessionFile, SessionOutcome,
+    StepRecord, WarmStartRecord, write_session,
+};
 
 /// What a session changes from its spec.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -157,9 +165,10 @@ impl Session {
 
     /// Runs the session's episodes with `human` (usually a [`cas_agent::LoggingHuman`];
     /// `set_episode` is called before each episode), seeded with [`Session::seed`]. A halt
-    /// ([`Observer::halt`]: the operator quit, a replay ran out) ends the session normally,
-    /// with the halted episode's steps so far. With [`Session::batch_permissions`], each
-    /// episode ends with the review of its deferred permission requests.
+    /// ([`Observer::halt`](cas_agent::Observer::halt): the operator quit, a replay ran out)
+    /// ends the session normally, with the halted episode's steps so far. With
+    /// [`Session::batch_permissions`], each episode ends with the review of its deferred
+    /// permission requests.
     ///
     /// # Errors
     /// An agent error other than a halt (the outcome so far is in the error's context only).
@@ -328,304 +337,6 @@ fn task_model(
         .domain
         .session_task(task, &choice)
         .map_err(OperatorError::Task)
-}
-
-/// A permission request of gated exploration deferred to the episode's review.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Deferred {
-    /// The step it was asked at.
-    pub step: usize,
-    /// The level of the step before (the level part of the CAS state it was asked in).
-    pub level_before: Level,
-    /// The domain state.
-    pub state: StateId,
-    /// The domain action.
-    pub action: ActionId,
-    /// The level asked for.
-    pub level: Level,
-    /// The level the agent acted at instead (the plan's).
-    pub planned: Level,
-}
-
-/// A human that can be shown the review of deferred permission requests before it is asked
-/// them one by one ([`Human::permit`]). The defaults show nothing.
-pub trait ReviewHuman: ObservedHuman {
-    /// The review of `items` starts; `permit` follows for each, in order.
-    fn review_started(&mut self, items: &[Deferred]) {
-        let _ = items;
-    }
-
-    /// The review is over.
-    fn review_finished(&mut self) {}
-}
-
-impl ReviewHuman for cas_agent::ReplayHuman<'_> {}
-
-impl ReviewHuman for cas_feedback::HumanTruth {}
-
-/// A human a session can run: an [`ObservedHuman`] told where each episode starts
-/// ([`cas_agent::LoggingHuman::set_episode`]) and when a review of deferred permissions
-/// starts and ends.
-pub trait SessionHuman: ObservedHuman {
-    /// Episode `episode` of trial `trial` starts.
-    fn begin_episode(&mut self, trial: u32, episode: u32);
-
-    /// As [`ReviewHuman::review_started`].
-    fn review_started(&mut self, items: &[Deferred]);
-
-    /// As [`ReviewHuman::review_finished`].
-    fn review_finished(&mut self);
-}
-
-impl<H: ReviewHuman> SessionHuman for cas_agent::LoggingHuman<'_, H> {
-    fn begin_episode(&mut self, trial: u32, episode: u32) {
-        self.set_episode(trial, episode);
-    }
-
-    fn review_started(&mut self, items: &[Deferred]) {
-        self.inner_mut().review_started(items);
-    }
-
-    fn review_finished(&mut self) {
-        self.inner_mut().review_finished();
-    }
-}
-
-/// Keeps the steps of an episode, so a halted episode's steps are not lost, and, when
-/// `defer`, answers gated exploration's permission requests with "not now" (false) and keeps
-/// them for the review.
-struct Tracker<'h> {
-    inner: &'h mut dyn SessionHuman,
-    steps: Vec<Step>,
-    defer: bool,
-    /// The step being taken (`None` outside steps, e.g. in the authors' κ update, whose
-    /// permissions are never deferred).
-    at: Option<StepStart>,
-    pending: Vec<Deferred>,
-}
-
-impl Human for Tracker<'_> {
-    fn feedback(&mut self, s: StateId, a: ActionId, level: Level, draw: f64) -> Signal {
-        self.inner.feedback(s, a, level, draw)
-    }
-
-    fn permit(&mut self, s: StateId, a: ActionId, level: Level) -> bool {
-        if self.defer
-            && let Some(at) = self.at
-        {
-            let d = Deferred {
-                step: at.step,
-                level_before: at.level_before,
-                state: s,
-                action: a,
-                level,
-                planned: at.planned_level,
-            };
-            if !self
-                .pending
-                .iter()
-                .any(|p| (p.state, p.action, p.level) == (s, a, level))
-            {
-                self.pending.push(d);
-            }
-            return false;
-        }
-        self.inner.permit(s, a, level)
-    }
-
-    fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
-        self.inner.withdraw(s, a, level, signal)
-    }
-}
-
-impl Observer for Tracker<'_> {
-    fn episode_started(&mut self, start: &EpisodeStart<'_>) {
-        self.inner.episode_started(start);
-    }
-
-    fn step_started(&mut self, at: &StepStart) {
-        self.at = Some(*at);
-        self.inner.step_started(at);
-    }
-
-    fn acting(&mut self, at: &StepStart, level: Level) {
-        self.inner.acting(at, level);
-    }
-
-    fn step_finished(&mut self, step: &Step) {
-        self.steps.push(step.clone());
-        self.inner.step_finished(step);
-    }
-
-    fn kappa_update_started(&mut self) {
-        self.at = None;
-        self.inner.kappa_update_started();
-    }
-
-    fn halt(&mut self) -> Option<String> {
-        self.inner.halt()
-    }
-
-    fn answered_by_timeout(&mut self) -> bool {
-        self.inner.answered_by_timeout()
-    }
-}
-
-/// A permission asked at a step.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PermissionRecord {
-    /// The level asked for.
-    pub level: String,
-    /// The answer.
-    pub granted: bool,
-    /// Whether the question waited for the episode's review (`granted` is then false: the
-    /// agent acted at its planned level; the answer is in [`EpisodeRecord::review`]).
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
-    pub deferred: bool,
-}
-
-/// One answer of an episode's review of deferred permission requests.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ReviewRecord {
-    /// The step the agent asked at.
-    pub step: usize,
-    /// The state.
-    pub state: String,
-    /// The action.
-    pub action: String,
-    /// The level asked for.
-    pub level: String,
-    /// The answer.
-    pub granted: bool,
-}
-
-/// One executed step, by name.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct StepRecord {
-    /// The state.
-    pub state: String,
-    /// The action.
-    pub action: String,
-    /// The level the plan chose.
-    pub planned_level: String,
-    /// The level acted at.
-    pub level: String,
-    /// The signal, at verified and supervised levels.
-    pub signal: Option<cas_agent::feedback_log::LoggedSignal>,
-    /// The permission asked by gated exploration, if any.
-    pub permission: Option<PermissionRecord>,
-    /// C̄ of the step.
-    pub cost: f64,
-    /// The state reached.
-    pub next_state: String,
-}
-
-/// One episode of a session.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct EpisodeRecord {
-    /// The episode, from 0.
-    pub episode: u32,
-    /// Every executed step.
-    pub steps: Vec<StepRecord>,
-    /// The sum of the steps' costs.
-    pub realised_cost: f64,
-    /// Whether the last step reached a goal.
-    pub reached_goal: bool,
-    /// Whether the episode hit the step cap.
-    pub truncated: bool,
-    /// Why the episode was halted, if it was.
-    pub halted: Option<String>,
-    /// The review of the deferred permission requests at the episode's end (batched
-    /// permissions only; omitted when empty).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub review: Vec<ReviewRecord>,
-}
-
-/// κ(s, a) where it differs from κ₀.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct KappaRecord {
-    /// The state.
-    pub state: String,
-    /// The action.
-    pub action: String,
-    /// κ₀(s, a).
-    pub kappa0: Vec<String>,
-    /// κ(s, a) at the end of the session.
-    pub kappa: Vec<String>,
-}
-
-/// What a session did: its episodes, why it stopped early (if it did) and its final κ.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct SessionOutcome {
-    /// The episodes run (the last one partial if halted).
-    pub episodes: Vec<EpisodeRecord>,
-    /// Why the session stopped before its last episode ended.
-    pub halted: Option<String>,
-    /// Every (s, a) whose κ differs from κ₀ at the end.
-    pub kappa: Vec<KappaRecord>,
-}
-
-/// `session.json`: the session's settings and outcome.
-#[derive(Clone, Debug, Serialize)]
-pub struct SessionFile<'a> {
-    /// The spec or domain directory.
-    pub source: &'a str,
-    /// `campus` or `av-passing`.
-    pub domain: &'a str,
-    /// The task.
-    pub task: &'a str,
-    /// The agent's seed.
-    pub seed: u64,
-    /// `operator`, `replay` or `simulated`.
-    pub human: &'a str,
-    /// Seconds of silence after which a supervised question is answered ∅, if set.
-    pub supervise_timeout: Option<f64>,
-    /// Whether permission requests waited for a review at each episode's end.
-    pub batch_permissions: bool,
-    /// The feedback log written (relative to the session directory).
-    pub feedback_log: &'a str,
-    /// Records written to it in this session.
-    pub records: usize,
-    /// The warm start, if any.
-    pub warm_start: Option<WarmStartRecord>,
-    /// The outcome.
-    #[serde(flatten)]
-    pub outcome: &'a SessionOutcome,
-}
-
-/// A warm start in `session.json`.
-#[derive(Clone, Debug, Serialize)]
-pub struct WarmStartRecord {
-    /// The log read.
-    pub log: String,
-    /// Signals fed to λ̂.
-    pub signals: usize,
-    /// Grants that widened κ.
-    pub grants: usize,
-    /// Grants of levels already allowed.
-    pub already_allowed: usize,
-    /// Refusals read (they change nothing).
-    pub refusals: usize,
-}
-
-/// Writes `session.json` into `dir` (through a temporary file, so it is whole or absent).
-///
-/// # Errors
-/// [`OperatorError::Io`] if the file cannot be written.
-pub fn write_session(dir: &Path, file: &SessionFile<'_>) -> Result<PathBuf, OperatorError> {
-    let path = dir.join("session.json");
-    let text = serde_json::to_string_pretty(file).expect("a session serialises") + "\n";
-    cas_experiment::rundir::write_atomic(&path, text.as_bytes()).map_err(|e| match e {
-        cas_experiment::rundir::RunDirError::Io { path, source } => OperatorError::Io {
-            path: path.display().to_string(),
-            source,
-        },
-        other => OperatorError::Io {
-            path: path.display().to_string(),
-            source: std::io::Error::other(other.to_string()),
-        },
-    })?;
-    Ok(path)
 }
 
 impl From<LogError> for OperatorError {
