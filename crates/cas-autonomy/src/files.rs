@@ -7,18 +7,18 @@
 use std::collections::BTreeMap;
 
 use cas_domain::{
-    ActionFilter, ActionId, DomainModel, FileError, Pattern, Problems, SourceFile, StateId,
-    cost_too_large, in_file_order,
+    ActionFilter, ActionId, DomainModel, FileError, Problems, SourceFile, StateId, cost_too_large,
+    in_file_order,
 };
 use serde::Deserialize;
 
 use crate::rules::{
-    FirstMatch, anchor, error_after, just_after, locate_after, names_in_order, pattern_errors,
-    quoted,
+    FirstMatch, LevelList, compile_rules, error_after, just_after, level_set, locate_after,
+    names_in_order, quoted,
 };
 use crate::{
     Adjacency, AutonomyProfile, KappaClasses, Level, LevelSet, Levels, LevelsError, Mode,
-    SwitchCost, UnknownLevel,
+    SwitchCost,
 };
 
 #[derive(Deserialize)]
@@ -48,7 +48,7 @@ struct KappaFile {
     default: LevelList,
     rules: Vec<KappaRule>,
     /// Written as a plain list; absent means no generalisation.
-    #[serde(default, deserialize_with = "present")]
+    #[serde(default, deserialize_with = "cas_domain::present")]
     generalize: Option<Vec<String>>,
 }
 
@@ -58,50 +58,6 @@ struct KappaRule {
     when: BTreeMap<String, Vec<String>>,
     actions: ActionFilter,
     allow: LevelList,
-}
-
-/// A field that is written without `Some(…)` but may be absent.
-fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
-where
-    D: serde::Deserializer<'de>,
-    T: Deserialize<'de>,
-{
-    T::deserialize(d).map(Some)
-}
-
-/// A set of levels as a rule file writes it: the level names, or `UpTo("name")`, that level
-/// and every level before it in ℒ's order (a downward-closed set: "allowed to operate at level
-/// 3" allows every level up to 3).
-#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
-#[serde(untagged, expecting = "a list of level names, or UpTo(\"level\")")]
-pub enum LevelList {
-    /// Exactly these levels.
-    Names(Vec<String>),
-    /// A level and every level before it.
-    Range(LevelRange),
-}
-
-/// The ranges a [`LevelList`] may name.
-#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
-pub enum LevelRange {
-    /// `UpTo("name")`: the level `name` and every level before it in ℒ's order.
-    UpTo(String),
-}
-
-impl LevelList {
-    /// The names as written (for a range, its one name).
-    fn names(&self) -> &[String] {
-        match self {
-            LevelList::Names(names) => names,
-            LevelList::Range(LevelRange::UpTo(name)) => std::slice::from_ref(name),
-        }
-    }
-}
-
-impl From<Vec<String>> for LevelList {
-    fn from(names: Vec<String>) -> LevelList {
-        LevelList::Names(names)
-    }
 }
 
 /// The contents of `levels.ron`: the levels ℒ with their adjacency, and μ.
@@ -295,36 +251,16 @@ impl KappaRules {
             .transpose()
             .ok()
             .flatten();
-        let mut rules = Vec::with_capacity(file.rules.len());
-        for (k, rule) in file.rules.into_iter().enumerate() {
-            // Located only on a problem: the k-th `when` is found once for all rules.
-            let from = || anchor(src, "when", k);
-            let context = format!("rule {}", k + 1);
-            let pattern = Pattern {
-                when: rule.when,
-                actions: rule.actions,
-            };
-            let compiled = pattern.compile_for_agent_all(dm);
-            let set = resolve_levels(levels, &rule.allow);
-            match (compiled, set) {
-                (Ok(compiled), Ok(set)) => rules.push((compiled, set)),
-                (compiled, set) if from().is_some_and(|pos| errors.beyond_cap(pos)) => {
-                    errors.count(compiled.err().map_or(0, |e| e.len()));
-                    errors.count(set.err().unwrap_or(0));
-                }
-                (compiled, set) => {
-                    if let Err(e) = compiled {
-                        errors.extend(pattern_errors(src, from(), &context, &e));
-                    }
-                    if set.is_err() {
-                        let at = || from().and_then(|pos| locate_after(src, pos, "allow"));
-                        let context = format!("{context}: allow");
-                        let e = level_set(src, at, &context, levels, &rule.allow);
-                        errors.extend(e.err().into_iter().flatten());
-                    }
-                }
-            }
-        }
+        let rules = compile_rules(
+            src,
+            levels,
+            file.rules
+                .into_iter()
+                .map(|rule| ((rule.when, rule.actions), rule.allow, ())),
+            |pattern| pattern.compile_for_agent_all(dm),
+            |(), set| set,
+            &mut errors,
+        );
         match default {
             Some(default) if errors.is_empty() => Ok(KappaRules {
                 rules: FirstMatch::new(rules, default),
@@ -429,77 +365,6 @@ fn generalized_features(
         }
     }
     Err(errors)
-}
-
-/// The non-empty level set named by `list`, or the number of its problems (each unknown name;
-/// one for an empty list), without locating them: see [`level_set`].
-pub fn resolve_levels(levels: &Levels, list: &LevelList) -> Result<LevelSet, usize> {
-    let mut set = LevelSet::EMPTY;
-    let mut unknown = 0;
-    for name in list.names() {
-        match (levels.level(name), list) {
-            (Some(l), LevelList::Names(_)) => {
-                set.insert(l);
-            }
-            (Some(l), LevelList::Range(LevelRange::UpTo(_))) => {
-                set = LevelSet::first(l.index() + 1)
-            }
-            (None, _) => unknown += 1,
-        }
-    }
-    match (unknown, set.is_empty()) {
-        (0, false) => Ok(set),
-        (0, true) => Err(1),
-        (n, _) => Err(n),
-    }
-}
-
-/// Resolves a [`LevelList`] into a non-empty set; errors are located at each bad name
-/// (searched in order from `from`, which is computed only if there is a problem) or, for an
-/// empty list, at the first `[` after `from`.
-///
-/// # Errors
-/// Every unknown level name, or an empty list ("`context` lists no level").
-pub fn level_set(
-    src: &SourceFile,
-    from: impl FnOnce() -> Option<(usize, usize)>,
-    context: &str,
-    levels: &Levels,
-    list: &LevelList,
-) -> Result<LevelSet, Vec<FileError>> {
-    let names = list.names();
-    let mut set = LevelSet::EMPTY;
-    let mut unknown: Vec<&str> = Vec::new();
-    for name in names {
-        match levels.level(name) {
-            Some(l) => match list {
-                LevelList::Names(_) => {
-                    set.insert(l);
-                }
-                LevelList::Range(LevelRange::UpTo(_)) => set = LevelSet::first(l.index() + 1),
-            },
-            None => unknown.push(name),
-        }
-    }
-    if unknown.is_empty() && !set.is_empty() {
-        return Ok(set);
-    }
-    let from = from();
-    if names.is_empty() {
-        return Err(vec![error_after(
-            src,
-            from,
-            "[",
-            format!("{context} lists no level; an allowed set may never be empty"),
-        )]);
-    }
-    Err(names_in_order(src, from, unknown, |name| {
-        let e = UnknownLevel {
-            name: name.to_string(),
-            known: levels.names().join(", "),
-        };
-        format!("{context}: {e}")
-    }))
 }
 
 #[cfg(test)]

@@ -20,9 +20,10 @@ pub mod rules;
 mod share;
 
 pub use cost::{AutonomyCost, SwitchCost};
-pub use files::{KappaRules, LevelList, LevelRange, LevelsConfig};
+pub use files::{KappaRules, LevelsConfig};
 pub use level::{Adjacency, Level, LevelSet, Levels, LevelsError, Mode, UnknownLevel};
 pub use profile::{AutonomyProfile, KappaError, RowIndex};
+pub use rules::{LevelList, LevelRange};
 pub use share::KappaClasses;
 
 #[cfg(test)]

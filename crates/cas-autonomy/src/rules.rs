@@ -1,18 +1,21 @@
-//! First-match rule lists over [`Pattern`](cas_domain::Pattern)s, and locating semantic errors in rule files.
+//! First-match rule lists over [`Pattern`]s, and locating semantic errors in rule files.
 //!
 //! κ₀ (kappa.ron) and the simulated human (human.ron) are both "the first rule whose pattern
-//! matches (s, a) decides, else the default". Their files share the error-locating helpers
-//! here: a rule's position is found by its `k`-th `when` key, and an offending token is then
+//! matches (s, a) decides, else the default". Their files share the rule-list loop
+//! ([`compile_rules`]), the level lists ([`LevelList`]) and the error-locating helpers here: a
+//! rule's position is found by its `k`-th `when` key, and an offending token is then
 //! searched from there, so the reported line is the rule's, not the token's first appearance
 //! anywhere in the file.
-
-pub use crate::files::{level_set, resolve_levels};
 
 use std::collections::BTreeMap;
 
 use cas_domain::{
-    ActionId, CompiledPattern, DomainModel, FileError, PatternError, SourceFile, StateId,
+    ActionFilter, ActionId, CompiledPattern, DomainModel, FileError, Pattern, PatternError,
+    Problems, SourceFile, StateId,
 };
+use serde::Deserialize;
+
+use crate::{LevelSet, Levels, UnknownLevel};
 
 /// A first-match decision list: the outcome of the first rule whose pattern matches, else the
 /// default.
@@ -182,4 +185,160 @@ pub fn names_in_order<'n>(
 /// `name` in double quotes, as it appears in RON.
 pub fn quoted(name: &str) -> String {
     format!("\"{name}\"")
+}
+
+/// A set of levels as a rule file writes it: the level names, or `UpTo("name")`, that level
+/// and every level before it in ℒ's order (a downward-closed set: "allowed to operate at level
+/// 3" allows every level up to 3).
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+#[serde(untagged, expecting = "a list of level names, or UpTo(\"level\")")]
+pub enum LevelList {
+    /// Exactly these levels.
+    Names(Vec<String>),
+    /// A level and every level before it.
+    Range(LevelRange),
+}
+
+/// The ranges a [`LevelList`] may name.
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+pub enum LevelRange {
+    /// `UpTo("name")`: the level `name` and every level before it in ℒ's order.
+    UpTo(String),
+}
+
+impl LevelList {
+    /// The names as written (for a range, its one name).
+    pub(crate) fn names(&self) -> &[String] {
+        match self {
+            LevelList::Names(names) => names,
+            LevelList::Range(LevelRange::UpTo(name)) => std::slice::from_ref(name),
+        }
+    }
+}
+
+impl From<Vec<String>> for LevelList {
+    fn from(names: Vec<String>) -> LevelList {
+        LevelList::Names(names)
+    }
+}
+
+/// The non-empty level set named by `list`, or the number of its problems (each unknown name;
+/// one for an empty list), without locating them: see [`level_set`].
+pub fn resolve_levels(levels: &Levels, list: &LevelList) -> Result<LevelSet, usize> {
+    let mut set = LevelSet::EMPTY;
+    let mut unknown = 0;
+    for name in list.names() {
+        match (levels.level(name), list) {
+            (Some(l), LevelList::Names(_)) => {
+                set.insert(l);
+            }
+            (Some(l), LevelList::Range(LevelRange::UpTo(_))) => {
+                set = LevelSet::first(l.index() + 1)
+            }
+            (None, _) => unknown += 1,
+        }
+    }
+    match (unknown, set.is_empty()) {
+        (0, false) => Ok(set),
+        (0, true) => Err(1),
+        (n, _) => Err(n),
+    }
+}
+
+/// Resolves a [`LevelList`] into a non-empty set; errors are located at each bad name
+/// (searched in order from `from`, which is computed only if there is a problem) or, for an
+/// empty list, at the first `[` after `from`.
+///
+/// # Errors
+/// Every unknown level name, or an empty list ("`context` lists no level").
+pub fn level_set(
+    src: &SourceFile,
+    from: impl FnOnce() -> Option<(usize, usize)>,
+    context: &str,
+    levels: &Levels,
+    list: &LevelList,
+) -> Result<LevelSet, Vec<FileError>> {
+    let names = list.names();
+    let mut set = LevelSet::EMPTY;
+    let mut unknown: Vec<&str> = Vec::new();
+    for name in names {
+        match levels.level(name) {
+            Some(l) => match list {
+                LevelList::Names(_) => {
+                    set.insert(l);
+                }
+                LevelList::Range(LevelRange::UpTo(_)) => set = LevelSet::first(l.index() + 1),
+            },
+            None => unknown.push(name),
+        }
+    }
+    if unknown.is_empty() && !set.is_empty() {
+        return Ok(set);
+    }
+    let from = from();
+    if names.is_empty() {
+        return Err(vec![error_after(
+            src,
+            from,
+            "[",
+            format!("{context} lists no level; an allowed set may never be empty"),
+        )]);
+    }
+    Err(names_in_order(src, from, unknown, |name| {
+        let e = UnknownLevel {
+            name: name.to_string(),
+            known: levels.names().join(", "),
+        };
+        format!("{context}: {e}")
+    }))
+}
+
+/// A rule's pattern as a rule file writes it: its `when` (feature → values) and `actions`.
+pub type RuleWhen = (BTreeMap<String, Vec<String>>, ActionFilter);
+
+/// A rule list compiled in file order: each rule is its pattern ([`RuleWhen`]), its `allow`
+/// levels and what else it decides (`extra`); `compile` compiles a pattern (for the agent, or with hidden
+/// features for the human), and `outcome` makes a rule's outcome from its `extra` and levels.
+///
+/// Returns the rules whose pattern and levels are all known. The problems of the others go
+/// into `errors`, each located from its rule's anchor (the `k`-th `when`, found only on a
+/// problem) and prefixed `rule k+1`, or only counted when they cannot be reported
+/// ([`Problems::beyond_cap`]).
+pub fn compile_rules<X, T>(
+    src: &SourceFile,
+    levels: &Levels,
+    rules: impl IntoIterator<Item = (RuleWhen, LevelList, X)>,
+    compile: impl Fn(&Pattern) -> Result<CompiledPattern, Vec<PatternError>>,
+    outcome: impl Fn(X, LevelSet) -> T,
+    errors: &mut Problems,
+) -> Vec<(CompiledPattern, T)> {
+    let rules = rules.into_iter();
+    let mut out = Vec::with_capacity(rules.size_hint().0);
+    for (k, ((when, actions), allow, extra)) in rules.enumerate() {
+        let pattern = Pattern { when, actions };
+        // Located only on a problem: the k-th `when` is found once for all rules.
+        let from = || anchor(src, "when", k);
+        let context = format!("rule {}", k + 1);
+        let compiled = compile(&pattern);
+        let set = resolve_levels(levels, &allow);
+        match (compiled, set) {
+            (Ok(compiled), Ok(set)) => out.push((compiled, outcome(extra, set))),
+            (compiled, set) if from().is_some_and(|pos| errors.beyond_cap(pos)) => {
+                errors.count(compiled.err().map_or(0, |e| e.len()));
+                errors.count(set.err().unwrap_or(0));
+            }
+            (compiled, set) => {
+                if let Err(e) = compiled {
+                    errors.extend(pattern_errors(src, from(), &context, &e));
+                }
+                if set.is_err() {
+                    let at = || from().and_then(|pos| locate_after(src, pos, "allow"));
+                    let context = format!("{context}: allow");
+                    let e = level_set(src, at, &context, levels, &allow);
+                    errors.extend(e.err().into_iter().flatten());
+                }
+            }
+        }
+    }
+    out
 }

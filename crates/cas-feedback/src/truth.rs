@@ -2,13 +2,9 @@
 
 use std::collections::BTreeMap;
 
-use cas_autonomy::rules::{
-    FirstMatch, anchor, level_set, locate_after, pattern_errors, resolve_levels,
-};
+use cas_autonomy::rules::{FirstMatch, compile_rules, level_set, locate_after};
 use cas_autonomy::{AutonomyProfile, Level, LevelList, LevelSet, Levels, Mode, RowIndex};
-use cas_domain::{
-    ActionFilter, ActionId, DomainModel, FileError, Pattern, Problems, SourceFile, StateId,
-};
+use cas_domain::{ActionFilter, ActionId, DomainModel, FileError, Problems, SourceFile, StateId};
 use serde::Deserialize;
 
 use crate::{FeedbackError, FeedbackProfile, Signal, SignalDist};
@@ -158,39 +154,16 @@ impl HumanTruth {
                 FeedbackError::Epsilon(file.epsilon).to_string(),
             ));
         }
-        let mut rules = Vec::with_capacity(file.rules.len());
-        for (k, rule) in file.rules.into_iter().enumerate() {
-            // Located only on a problem: the k-th `when` is found once for all rules.
-            let from = || anchor(src, "when", k);
-            let context = format!("rule {}", k + 1);
-            let compiled = Pattern {
-                when: rule.when,
-                actions: rule.actions,
-            }
-            .compile_all(dm);
-            let allow = resolve_levels(levels, &rule.allow);
-            match (compiled, allow) {
-                (Ok(compiled), Ok(allow)) => {
-                    let approve = rule.approve;
-                    rules.push((compiled, Judgement { approve, allow }));
-                }
-                (compiled, allow) if from().is_some_and(|pos| errors.beyond_cap(pos)) => {
-                    errors.count(compiled.err().map_or(0, |e| e.len()));
-                    errors.count(allow.err().unwrap_or(0));
-                }
-                (compiled, allow) => {
-                    if let Err(e) = compiled {
-                        errors.extend(pattern_errors(src, from(), &context, &e));
-                    }
-                    if allow.is_err() {
-                        let at = || from().and_then(|pos| locate_after(src, pos, "allow"));
-                        let context = format!("{context}: allow");
-                        let e = level_set(src, at, &context, levels, &rule.allow);
-                        errors.extend(e.err().into_iter().flatten());
-                    }
-                }
-            }
-        }
+        let rules = compile_rules(
+            src,
+            levels,
+            file.rules
+                .into_iter()
+                .map(|rule| ((rule.when, rule.actions), rule.allow, rule.approve)),
+            |pattern| pattern.compile_all(dm),
+            |approve, allow| Judgement { approve, allow },
+            &mut errors,
+        );
         let default_allow = level_set(
             src,
             || {
