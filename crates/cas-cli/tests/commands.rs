@@ -2,48 +2,9 @@
 //! Each runs the real binary; failures must exit non-zero with a message, never panic.
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
-        .unwrap()
-        .to_path_buf()
-}
-
-fn cas(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cas"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = cas(args);
-    assert!(o.status.success(), "cas {args:?} failed: {}", stderr(&o));
-    stdout(&o)
-}
-
-/// Fails with exit code 1 and an `error:` message (a panic would exit with 101).
-fn fails(args: &[&str]) -> String {
-    let o = cas(args);
-    assert_eq!(o.status.code(), Some(1), "cas {args:?}: {}", stderr(&o));
-    let e = stderr(&o);
-    assert!(e.starts_with("error: "), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    e
-}
+mod common;
+use common::{fails, ok, root};
 
 #[test]
 fn inspect_prints_the_campus_sizes_and_kappa0() {

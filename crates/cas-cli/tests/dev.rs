@@ -1,16 +1,10 @@
 //! `cas dev …`: the steps `cargo xtask bench-peers` and `cargo xtask scale-campus` run in the
 //! release binary.
 
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn cas(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cas"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::cas_in;
 
 fn json(o: &Output) -> serde_json::Value {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -35,7 +29,7 @@ fn write_instance_writes_the_explicit_files_and_reports_them() {
         "--out",
         out.to_str().unwrap(),
     ];
-    let v = json(&cas(&args, tmp.path()));
+    let v = json(&cas_in(tmp.path(), &args));
     assert_eq!(v["reused"], false);
     assert_eq!(v["n_states"], 50);
     assert!(v["n_transitions"].as_u64().unwrap() >= v["n_choices"].as_u64().unwrap());
@@ -49,12 +43,12 @@ fn write_instance_writes_the_explicit_files_and_reports_them() {
     );
     // The same seed gives the same bytes; --reuse leaves existing files alone.
     std::fs::remove_file(&tra).unwrap();
-    json(&cas(&args, tmp.path()));
+    json(&cas_in(tmp.path(), &args));
     assert_eq!(std::fs::read_to_string(&tra).unwrap(), text);
     std::fs::write(&tra, "kept").unwrap();
     let mut reuse = args.to_vec();
     reuse.push("--reuse");
-    let v = json(&cas(&reuse, tmp.path()));
+    let v = json(&cas_in(tmp.path(), &reuse));
     assert_eq!(v["reused"], true);
     assert_eq!(v["initial"], 0);
     assert_eq!(std::fs::read_to_string(&tra).unwrap(), "kept");
@@ -66,7 +60,7 @@ fn write_instance_refuses_bad_arguments_with_a_message() {
     let run = |extra: &[&str]| {
         let mut args = vec!["dev", "write-instance", "--out", "x"];
         args.extend(extra);
-        let o = cas(&args, tmp.path());
+        let o = cas_in(tmp.path(), &args);
         assert_eq!(o.status.code(), Some(1));
         String::from_utf8(o.stderr).unwrap()
     };
@@ -83,9 +77,9 @@ fn write_instance_refuses_bad_arguments_with_a_message() {
 #[test]
 fn scale_campus_writes_a_domain_directory_that_loads() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = cas(
-        &["dev", "scale-campus", "--factor", "2", "--out", "x2"],
+    let o = cas_in(
         tmp.path(),
+        &["dev", "scale-campus", "--factor", "2", "--out", "x2"],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8(o.stdout).unwrap();
@@ -93,11 +87,11 @@ fn scale_campus_writes_a_domain_directory_that_loads() {
     for f in ["domain.ron", "kappa.ron", "human.ron", "experiment.ron"] {
         assert!(tmp.path().join("x2").join(f).is_file(), "{f}");
     }
-    let o = cas(&["inspect", "x2"], tmp.path());
+    let o = cas_in(tmp.path(), &["inspect", "x2"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = cas(
-        &["dev", "scale-campus", "--factor", "0", "--out", "x0"],
+    let o = cas_in(
         tmp.path(),
+        &["dev", "scale-campus", "--factor", "0", "--out", "x0"],
     );
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(

@@ -2,16 +2,13 @@
 
 use std::fs;
 use std::path::Path;
-use std::process::Command;
+mod common;
+use common::cas_in;
 
 /// Runs `cas args…` in `cwd` and asserts a clean failure: non-zero exit other than 101 (a panic),
 /// a non-empty stderr, no "panicked" in it. Returns stderr.
 fn fails_cleanly(cwd: &Path, args: &[&str]) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the cas binary runs");
+    let o = cas_in(cwd, args);
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(!o.status.success(), "cas {args:?} succeeded on garbage");
     assert_ne!(

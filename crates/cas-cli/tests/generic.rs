@@ -4,42 +4,10 @@
 //! `cas solve` taking a bundled name.
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
-        .unwrap()
-        .to_path_buf()
-}
-
-fn cas(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cas"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = cas(args);
-    assert!(
-        o.status.success(),
-        "cas {args:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
-
-fn fails(args: &[&str]) -> String {
-    let o = cas(args);
-    assert_eq!(o.status.code(), Some(1), "cas {args:?}");
-    let e = String::from_utf8(o.stderr).unwrap();
-    assert!(e.starts_with("error: ") && !e.contains("panicked"), "{e}");
-    e
-}
+mod common;
+use common::{fails, ok};
 
 const TOY_SPEC: &str = "domains/examples/five-state/experiment.ron";
 

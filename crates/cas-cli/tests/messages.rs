@@ -1,33 +1,8 @@
 //! The command line's help texts and error messages: the bundled names from one list,
 //! "did you mean", one error chain without repeats, no made-up file location.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
-        .unwrap()
-        .to_path_buf()
-}
-
-fn cas(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cas"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
-
-/// Fails with exit code 1; returns stderr.
-fn fails(args: &[&str]) -> String {
-    let o = cas(args);
-    let e = String::from_utf8(o.stderr).unwrap();
-    assert_eq!(o.status.code(), Some(1), "cas {args:?}: {e}");
-    assert!(e.starts_with("error: ") && !e.contains("panicked"), "{e}");
-    e
-}
+mod common;
+use common::{cas, fails};
 
 /// Every line is printed once (no cause repeats the line before it).
 fn assert_no_repeated_line(e: &str) {

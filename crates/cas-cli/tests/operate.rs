@@ -11,6 +11,9 @@ use std::time::{Duration, Instant};
 
 use portable_pty::{CommandBuilder, PtySize, native_pty_system};
 
+mod common;
+use common::CAS;
+
 /// A short campus task: room d to room a, through four doors (about 15 steps).
 const TASK: [&str; 6] = ["operate", "campus-single", "--start", "d", "--goal", "a"];
 
@@ -30,7 +33,7 @@ impl Tui {
                 pixel_height: 0,
             })
             .unwrap();
-        let mut cmd = CommandBuilder::new(env!("CARGO_BIN_EXE_cas"));
+        let mut cmd = CommandBuilder::new(CAS);
         cmd.args(args);
         cmd.env("TERM", "xterm-256color");
         let child = pair.slave.spawn_command(cmd).unwrap();
@@ -236,7 +239,7 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
     // The replay needs no terminal and reproduces the trajectory and κ exactly.
     let replayed_dir = dir.path().join("replay");
     let log_path = out.join("feedback.jsonl");
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(task)
         .args(["--replay", log_path.to_str().unwrap(), "--fallback", "stop"])
         .args(["--out", replayed_dir.to_str().unwrap()])
@@ -296,7 +299,7 @@ fn q_ends_the_session_cleanly_and_saves_what_was_answered() {
 fn without_a_terminal_operate_fails_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("none");
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(TASK)
         .args(["--out", out.to_str().unwrap()])
         .stdin(std::process::Stdio::null())
@@ -315,7 +318,7 @@ fn without_a_terminal_operate_fails_cleanly() {
 fn a_warm_start_from_a_simulated_session_is_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let first = dir.path().join("sim");
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(TASK)
         .args([
             "--simulated",
@@ -332,7 +335,7 @@ fn a_warm_start_from_a_simulated_session_is_recorded() {
     assert!(signals > 0 && log.iter().all(|r| r["human"] == "simulated"));
 
     let second = dir.path().join("warm");
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(TASK)
         .args(["--simulated", "--out", second.to_str().unwrap()])
         .args([
@@ -352,7 +355,7 @@ fn a_warm_start_from_a_simulated_session_is_recorded() {
     let broken = second_line.replacen("\"action\":\"", "\"action\":\"fly", 1);
     text = text.replacen(&second_line, &broken, 1);
     std::fs::write(&bad, text).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(TASK)
         .args([
             "--simulated",
@@ -433,7 +436,7 @@ fn agree(tui: &mut Tui) -> (Vec<char>, bool, bool) {
 /// episodes and κ with every answer from the log.
 fn replay_reproduces(dir: &Path, extra: &[&str], answers: usize) {
     let replayed = dir.with_extension("replay");
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(TASK)
         .args(extra)
         .args([
@@ -494,7 +497,7 @@ fn silence_at_a_supervised_level_lets_the_agent_run_and_is_logged_replayed_and_r
     replay_reproduces(&out, &[], log.len());
 
     // The report: a table on stdout and report.md.
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(["operate", "--report", out.to_str().unwrap()])
         .output()
         .unwrap();
@@ -523,7 +526,7 @@ fn silence_at_a_supervised_level_lets_the_agent_run_and_is_logged_replayed_and_r
     let mut text = std::fs::read_to_string(out.join("feedback.jsonl")).unwrap();
     text.push_str("{\"v\":3,\n");
     std::fs::write(out.join("feedback.jsonl"), &text).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(["operate", "--report", out.to_str().unwrap()])
         .output()
         .unwrap();

@@ -6,16 +6,11 @@
 #[allow(dead_code)]
 mod git;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
-        .unwrap()
-        .to_path_buf()
-}
+mod common;
+use common::{CAS, root};
 
 fn git_out(dir: &Path, args: &[&str]) -> Option<String> {
     let o = Command::new("git")
@@ -77,7 +72,7 @@ fn a_manifest_written_from_another_repository_names_this_projects_revision() {
     other_repository(&elsewhere);
     let other_head = git_out(&elsewhere, &["rev-parse", "HEAD"]).unwrap();
     let run = tmp.path().join("run");
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .args(["experiment", "campus-single", "--quick", "--trials", "1"])
         .args(["--episodes", "1", "--quiet", "--out"])
         .arg(&run)
@@ -112,7 +107,7 @@ fn a_manifest_written_from_another_repository_names_this_projects_revision() {
 
 #[test]
 fn version_prints_the_build_provenance() {
-    let o = Command::new(env!("CARGO_BIN_EXE_cas"))
+    let o = Command::new(CAS)
         .arg("--version")
         .current_dir(std::env::temp_dir())
         .output()
@@ -134,10 +129,7 @@ fn version_prints_the_build_provenance() {
     assert!(lines[2].starts_with("rustc: rustc 1."), "{text}");
     assert!(lines[3].starts_with("target: "), "{text}");
     assert_eq!(&lines[4..], ["profile: debug", "features: none"], "{text}");
-    let short = Command::new(env!("CARGO_BIN_EXE_cas"))
-        .arg("-V")
-        .output()
-        .unwrap();
+    let short = Command::new(CAS).arg("-V").output().unwrap();
     let short = String::from_utf8(short.stdout).unwrap();
     assert!(
         short.starts_with(concat!("cas ", env!("CARGO_PKG_VERSION"), " (")),

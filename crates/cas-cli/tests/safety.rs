@@ -8,29 +8,11 @@ use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::{CAS, cas_in as run, refused, stderr};
+
 fn cas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cas"))
-}
-
-fn run(cwd: &Path, args: &[&str]) -> Output {
-    cas()
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the cas binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Asserts exit 1 and returns stderr.
-#[track_caller]
-fn refused(o: &Output) -> String {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(1), "{e}");
-    assert!(e.starts_with("error: ") && !e.contains("panicked"), "{e}");
-    e
+    Command::new(CAS)
 }
 
 /// A run that takes minutes: one trial of many episodes.

@@ -3,6 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+use common::CAS;
+
 const TRA: &str = "mdp\n0 0 0 0.5\n0 0 1 0.5\n0 1 2 1\n1 0 0 0.1\n1 0 2 0.9\n1 1 0 1\n2 0 2 1\n";
 const LAB: &str = "#DECLARATION\ninit goal\n#END\n0 init\n2 goal\n";
 const TREW: &str = "0 0 0 1\n0 0 1 1\n0 1 2 5\n1 0 0 1\n1 0 2 1\n1 1 0 1\n";
@@ -39,11 +42,9 @@ impl Files {
     }
 }
 
+/// Runs `cas args…` (every path an argument names is absolute).
 fn cas<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cas"))
-        .args(args)
-        .output()
-        .unwrap()
+    Command::new(CAS).args(args).output().unwrap()
 }
 
 fn json(out: &Output) -> serde_json::Value {

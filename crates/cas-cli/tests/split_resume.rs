@@ -4,49 +4,11 @@
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
-        .unwrap()
-        .to_path_buf()
-}
-
-fn cas_command(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_cas"));
-    c.args(args).current_dir(root());
-    c
-}
-
-fn cas(args: &[&str]) -> Output {
-    cas_command(args).output().unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = cas(args);
-    assert!(
-        o.status.success(),
-        "cas {args:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
-
-/// Fails with exit code 1 and an `error:` message; returns stderr.
-fn fails(args: &[&str]) -> String {
-    let o = cas(args);
-    let e = String::from_utf8(o.stderr).unwrap();
-    assert_eq!(o.status.code(), Some(1), "cas {args:?}: {e}");
-    assert!(e.starts_with("error: ") && !e.contains("panicked"), "{e}");
-    e
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+mod common;
+use common::{cas, cas_command, fails, ok, s};
 
 /// The files that must be byte-identical: trials/*/*.csv and done.json, metrics/*.csv,
 /// summary.md.
