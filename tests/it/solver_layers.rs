@@ -1,7 +1,7 @@
 //! The module layers of `cas-solver` and of `cas-experiment`'s runner (docs/ARCHITECTURE.md,
 //! "Inside cas-solver", "Inside cas-experiment"): every `crate::`/`super::`/`self::` path in
 //! their non-test sources points to a module of the same layer or one below, and the module
-//! import graph has no cycle.
+//! import graph has no cycle; no other crate has an import cycle between its modules either.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -314,9 +314,15 @@ fn violations_below(krate: &Crate, prefix: &[&str], layers: &[(&str, &[&str])]) 
             ));
         }
     }
-    // Cycles: repeatedly drop edges out of modules nothing imports and into modules that
-    // import nothing; what is left connects cycles.
-    let mut left: BTreeSet<(Module, Module)> = edges;
+    out.extend(cycles(edges));
+    out
+}
+
+/// The edges of `edges` that lie on or between import cycles, one message each.
+fn cycles(edges: BTreeSet<(Module, Module)>) -> Vec<String> {
+    // Repeatedly drop edges out of modules nothing imports and into modules that import
+    // nothing; what is left connects cycles.
+    let mut left = edges;
     loop {
         let importers: BTreeSet<&Module> = left.iter().map(|e| &e.0).collect();
         let imported: BTreeSet<&Module> = left.iter().map(|e| &e.1).collect();
@@ -330,14 +336,15 @@ fn violations_below(krate: &Crate, prefix: &[&str], layers: &[(&str, &[&str])]) 
         }
         left = keep;
     }
-    for (from, to) in &left {
-        out.push(format!(
-            "import cycle through `{}` -> `{}`",
-            from.join("::"),
-            to.join("::")
-        ));
-    }
-    out
+    left.iter()
+        .map(|(from, to)| {
+            format!(
+                "import cycle through `{}` -> `{}`",
+                from.join("::"),
+                to.join("::")
+            )
+        })
+        .collect()
 }
 
 #[test]
@@ -374,6 +381,52 @@ fn the_runner_modules_follow_the_declared_layers() {
     assert!(inner > 6, "found only {inner} import edges inside run");
     let found = violations_below(&krate, &["run"], RUN_LAYERS);
     assert!(found.is_empty(), "{found:#?}");
+}
+
+/// The import cycles known when the check below was added, in modules others were changing
+/// then: each pair of edges, as the check reports them. A cycle that is gone must leave this
+/// list, so the list only shrinks.
+const KNOWN_CYCLES: &[(&str, &str, &str)] = &[
+    ("cas-agent", "agent", "observe"),
+    ("cas-cli", "aggregate", "plot"),
+    ("cas-experiment", "spec", "spec::load"),
+    ("cas-report", "plot", "summary"),
+];
+
+/// Every crate of the workspace: no import cycle between its modules (the paths the layer
+/// checks read: `crate::`, `super::` and `self::`, outside test code), but the
+/// [`KNOWN_CYCLES`].
+#[test]
+fn no_crate_has_an_import_cycle_between_its_modules() {
+    let crates = Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates");
+    let mut read = 0;
+    let mut found = Vec::new();
+    for entry in fs::read_dir(&crates).unwrap() {
+        let dir = entry.unwrap().path();
+        let src = dir.join("src");
+        if !src.is_dir() {
+            continue;
+        }
+        read += 1;
+        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        let (edges, _) = Crate::read(&src).edges();
+        found.extend(cycles(edges).into_iter().map(|c| format!("{name}: {c}")));
+    }
+    assert!(read > 10, "read only {read} crates in {}", crates.display());
+    let known: Vec<String> = KNOWN_CYCLES
+        .iter()
+        .flat_map(|&(krate, a, b)| {
+            [(a, b), (b, a)]
+                .map(|(from, to)| format!("{krate}: import cycle through `{from}` -> `{to}`"))
+        })
+        .collect();
+    let new: Vec<&String> = found.iter().filter(|c| !known.contains(c)).collect();
+    assert!(new.is_empty(), "{new:#?}");
+    let gone: Vec<&String> = known.iter().filter(|c| !found.contains(c)).collect();
+    assert!(
+        gone.is_empty(),
+        "fixed: remove from KNOWN_CYCLES: {gone:#?}"
+    );
 }
 
 #[test]
