@@ -10,7 +10,8 @@
 
 use cas_ssp::{ActionId, Ssp, StateId, Successor};
 
-use super::{Builder, CompileError, SparseSsp, checked_initial, new_stamp, read_row};
+use super::build::{Builder, checked_initial, read_row};
+use super::{CompileError, SparseSsp, new_stamp};
 
 impl SparseSsp {
     /// Replaces probabilities and costs with those of `m`, which must have the same pattern:
