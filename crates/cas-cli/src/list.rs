@@ -3,9 +3,14 @@
 use cas_experiment::domain::kinds;
 use cas_experiment::spec::BUILTIN;
 
-/// Arguments of `cas list` (none).
+/// Arguments of `cas list`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Print one JSON object instead: `experiments` (name, description) and `kinds` (name,
+    /// description, the spec tasks it takes, whether `cas new --from` can write it)
+    #[arg(long)]
+    pub json: bool,
+}
 
 /// The longest description shown, in characters (a longer one is cut at a word, with `…`).
 const MAX_DESCRIPTION: usize = 100;
@@ -48,15 +53,66 @@ pub fn listing() -> String {
     out
 }
 
-/// Prints the listing.
-pub fn run(_: Args) -> anyhow::Result<()> {
-    print!("{}", listing());
+/// The listing as one JSON object, with the same names and descriptions as the text.
+pub fn listing_json() -> serde_json::Value {
+    let experiments: Vec<serde_json::Value> = BUILTIN
+        .iter()
+        .map(|(name, text)| serde_json::json!({"name": name, "description": description(text)}))
+        .collect();
+    let kinds: Vec<serde_json::Value> = kinds()
+        .iter()
+        .map(|k| {
+            serde_json::json!({
+                "name": k.name,
+                "description": k.description,
+                "tasks": k.tasks,
+                "bundled": k.bundled.is_some(),
+            })
+        })
+        .collect();
+    serde_json::json!({"experiments": experiments, "kinds": kinds})
+}
+
+/// Prints the listing, as text or JSON.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.json {
+        println!("{}", listing_json());
+    } else {
+        print!("{}", listing());
+    }
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_json_listing_names_what_the_text_lists() {
+        let text = listing();
+        let json = listing_json();
+        let experiments = json["experiments"].as_array().unwrap();
+        assert_eq!(experiments.len(), BUILTIN.len());
+        let kinds = json["kinds"].as_array().unwrap();
+        assert!(kinds.len() >= 3);
+        for entry in experiments.iter().chain(kinds) {
+            let name = entry["name"].as_str().unwrap();
+            let description = entry["description"].as_str().unwrap();
+            assert!(
+                text.lines()
+                    .any(|l| l.trim_start().starts_with(name) && l.ends_with(description)),
+                "{name}: {description}"
+            );
+        }
+        let campus = kinds.iter().find(|k| k["name"] == "campus").unwrap();
+        assert_eq!(campus["bundled"], true);
+        assert!(
+            campus["tasks"]
+                .as_array()
+                .unwrap()
+                .contains(&"Fixed".into())
+        );
+    }
 
     #[test]
     fn a_description_is_the_first_sentence_cut_at_a_word() {
