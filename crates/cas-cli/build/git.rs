@@ -18,7 +18,14 @@ pub struct GitState {
 
 /// The paths of the workspace the binary is built from (relative to the workspace root); only
 /// changes to these make a build dirty.
-pub const SOURCES: [&str; 5] = ["crates", "domains", "Cargo.toml", "Cargo.lock", ".cargo"];
+pub const SOURCES: [&str; 6] = [
+    "crates",
+    "domains",
+    "examples",
+    "Cargo.toml",
+    "Cargo.lock",
+    ".cargo",
+];
 
 /// Runs git in `dir` without taking optional locks (so `git status` does not refresh the index,
 /// whose change would make cargo rerun the build script on every build).
