@@ -15,7 +15,7 @@ pub use error::CompileError;
 
 use crate::kernel::{self, Csr};
 
-/// An [`Ssp`] compiled into compressed sparse rows: one row per (non-goal state, action), with
+/// An [`Ssp`](cas_ssp::Ssp) compiled into compressed sparse rows: one row per (non-goal state, action), with
 /// duplicate successors coalesced and sorted by successor id.
 ///
 /// Goal states get no rows; their value is fixed at 0. Row indices are dense in
@@ -47,7 +47,7 @@ fn new_stamp() -> u64 {
 
 impl SparseSsp {
     /// Whether `other` is the same model, bit for bit: states, goals, initial state, rows,
-    /// actions, successors, probabilities and costs (what a compile of the same [`Ssp`]
+    /// actions, successors, probabilities and costs (what a compile of the same [`Ssp`](cas_ssp::Ssp)
     /// gives twice). Which solve caches each belongs to is not compared.
     pub fn same_model(&self, other: &SparseSsp) -> bool {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
