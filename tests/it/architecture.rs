@@ -80,6 +80,17 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
             "cas-compose",
             "cas-solver",
         ],
+        // The façade: every layer up to the agent re-exported, and the CAS builder; not the
+        // experiments or the command line, so that it stays light.
+        "cas" => &[
+            "cas-ssp",
+            "cas-solver",
+            "cas-domain",
+            "cas-autonomy",
+            "cas-feedback",
+            "cas-compose",
+            "cas-agent",
+        ],
         "cas-report" => &[],
         "cas-experiment" => &[
             "cas-ssp",
