@@ -19,13 +19,15 @@
 //!   command line, so it compiles without their dependencies.
 
 mod builder;
+mod built;
 mod error;
 mod policy;
 pub mod prelude;
 
 pub use builder::{
-    BuiltCas, CasBuilder, DEFAULT_HUMAN_COST, DEFAULT_PROCEED, DEFAULT_SWITCH_COST, DEFAULT_WEIGHTS,
+    CasBuilder, DEFAULT_HUMAN_COST, DEFAULT_PROCEED, DEFAULT_SWITCH_COST, DEFAULT_WEIGHTS,
 };
+pub use built::BuiltCas;
 pub use error::Error;
 pub use policy::{Decision, NamedPolicy, PolicyEntry};
 
