@@ -33,13 +33,15 @@ pub fn domain() -> Result<DomainModel, cas::Error> {
 }
 
 /// The CAS: every default (ℒ the paper's, ρ = 10, 2, 1, 0, λ = ½, …) but κ₀, which lets the
-/// robot open the door only by hand or after asking, and act alone elsewhere.
+/// robot open the door only by hand or after asking, and elsewhere any level up to acting alone
+/// (downward closed, as the paper's "allowed to operate at level 3": a κ₀ of {unsupervised}
+/// alone would have it ask permission for the dearer supervised level).
 pub fn builder(dm: &DomainModel) -> CasBuilder<'_> {
     CasBuilder::new(dm).allow(|s, _| {
         if dm.feature(s, "kind") == Some("door") {
             vec!["none", "verified"]
         } else {
-            vec!["unsupervised"]
+            vec!["none", "verified", "supervised", "unsupervised"]
         }
     })
 }
