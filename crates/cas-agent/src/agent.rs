@@ -8,95 +8,11 @@ use cas_domain::{ActionId, Ssp, StateId, Successor};
 use cas_feedback::{FeedbackEstimator, FeedbackProfile, Human, Signal};
 use rand::{Rng, RngExt};
 
+use crate::episode::{EpisodeLog, KappaChange, Step};
 use crate::explore::sample_index;
 use crate::observe::{EpisodeStart, ObservedHuman, StepStart, Unobserved};
-use crate::plan::{Compilation, Plan, Planner, SolveTimes};
+use crate::plan::{Plan, Planner, SolveTimes};
 use crate::{AgentConfig, AgentError, Exploration, World};
-
-/// One executed step.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Step {
-    /// The domain state s the step was taken in.
-    pub state: StateId,
-    /// The level component of the CAS state s̄ = (s, l_prev): the level of the previous step
-    /// (the start level for the first step).
-    pub level_before: Level,
-    /// The domain action a.
-    pub action: ActionId,
-    /// The level the action was executed at (after exploration).
-    pub level: Level,
-    /// The level the plan chose (before exploration).
-    pub planned_level: Level,
-    /// The human's signal, at verified and supervised levels.
-    pub signal: Option<Signal>,
-    /// The level gated exploration asked permission for, and the answer.
-    pub permission: Option<(Level, bool)>,
-    /// Whether the human, having stopped the step (⊖ or ⊘), withdrew `level` from κ(s, a)
-    /// ([`Human::withdraw`]).
-    pub withdrawn: bool,
-    /// The step's cost: C̄(s̄, (a, level)) with the expected signal cost replaced by the cost
-    /// of the signal received (`HumanCost::signal_cost`; C̄ itself when no signal has a cost).
-    pub cost: f64,
-    /// The domain state the step led to.
-    pub next_state: StateId,
-}
-
-/// A change of κ(s, a) made during an episode (a grant by gated exploration, or the authors'
-/// update after execution).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct KappaChange {
-    /// The domain state.
-    pub state: StateId,
-    /// The domain action.
-    pub action: ActionId,
-    /// κ(s, a) before.
-    pub before: LevelSet,
-    /// κ(s, a) after.
-    pub after: LevelSet,
-}
-
-/// One call of [`Human::permit`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PermissionRequest {
-    /// The domain state.
-    pub state: StateId,
-    /// The domain action.
-    pub action: ActionId,
-    /// The level asked for.
-    pub level: Level,
-    /// The answer.
-    pub granted: bool,
-}
-
-/// What happened in one episode.
-#[derive(Clone, Debug, PartialEq)]
-pub struct EpisodeLog {
-    /// V̄(s̄₀) of the plan made at the episode start (under λ̂ and κ as they were then).
-    pub expected_cost: f64,
-    /// The sum of the executed steps' costs ([`Step::cost`]).
-    pub realised_cost: f64,
-    /// Every executed step, in order.
-    pub steps: Vec<Step>,
-    /// Whether the episode hit `max_steps` before reaching a goal.
-    pub truncated: bool,
-    /// The episode-start plan (policy, values, κ at the start).
-    pub plan: Plan,
-    /// Solves in the episode: 1 for the episode-start plan plus one per re-plan.
-    pub solves: u32,
-    /// Whether the episode-start plan was compiled anew or refilled.
-    pub compilation: Compilation,
-    /// Every change of κ in the episode, in order.
-    pub kappa_changes: Vec<KappaChange>,
-    /// Every permission request to the human in the episode, in order.
-    pub permission_requests: Vec<PermissionRequest>,
-}
-
-impl EpisodeLog {
-    /// The signals received, in order.
-    pub fn signals(&self) -> impl Iterator<Item = Signal> + '_ {
-        self.steps.iter().filter_map(|s| s.signal)
-    }
-}
 
 /// A competence-aware agent: owns κ, the λ̂ estimator, the exploration state and the warm-start
 /// data, and runs episodes.

@@ -96,6 +96,7 @@
 
 mod agent;
 mod config;
+mod episode;
 mod error;
 pub mod explain;
 pub mod explore;
@@ -105,10 +106,11 @@ mod observe;
 mod plan;
 mod replay;
 
-pub use agent::{Agent, EpisodeLog, KappaChange, PermissionRequest, Step};
+pub use agent::Agent;
 pub use config::{
     AgentConfig, AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope, World, estimator_for,
 };
+pub use episode::{EpisodeLog, KappaChange, PermissionRequest, Step};
 pub use error::AgentError;
 pub use feedback_log::{
     FeedbackLog, FeedbackLogWriter, FeedbackRecord, HumanKind, LogError, LoggingHuman, WarmStart,

@@ -16,7 +16,8 @@ use cas_autonomy::{AutonomyProfile, Level};
 use cas_domain::{ActionId, StateId};
 use cas_feedback::{FeedbackProfile, Human, HumanTruth, Signal};
 
-use crate::{Plan, Step};
+use crate::episode::Step;
+use crate::plan::Plan;
 
 /// What the agent plans with at the episode start.
 #[derive(Clone, Copy, Debug)]

@@ -6,7 +6,8 @@ use cas_domain::Ssp;
 use cas_feedback::FeedbackProfile;
 use rand::{Rng, RngExt};
 
-use super::{Agent, EpisodeLog, KappaChange, PermissionRequest, halted};
+use super::{Agent, halted};
+use crate::episode::{EpisodeLog, KappaChange, PermissionRequest};
 use crate::explore::{add_potential, authors_move, authors_pick, neighbourhood};
 use crate::observe::ObservedHuman;
 use crate::{AgentError, AuthorsKappaUpdate, DisallowedQ, World};

@@ -4,8 +4,9 @@
 use cas_autonomy::Level;
 use cas_domain::{ActionId, StateId};
 
-use super::{Agent, KappaChange};
+use super::Agent;
 use crate::AgentError;
+use crate::episode::KappaChange;
 
 impl Agent {
     /// Applies a permission the human answered after the episode in which the agent asked for

@@ -7,7 +7,8 @@ use cas_domain::{ActionId, StateId};
 use rand::{Rng, RngExt};
 use rand_distr::Distribution;
 
-use super::{Agent, EpisodeLog, Execution, PermissionRequest, halted};
+use super::{Agent, Execution, halted};
+use crate::episode::{EpisodeLog, PermissionRequest};
 use crate::explore::{neighbourhood, sample_index, softmax_neg};
 use crate::observe::ObservedHuman;
 use crate::{AgentError, Exploration, GatedScope};

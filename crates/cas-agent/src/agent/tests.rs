@@ -11,6 +11,7 @@ use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use super::*;
+use crate::Compilation;
 use crate::testutil::{
     Fixture, ScriptedHuman, config, corridor, corridor_with_goals, door_with_tau, solver, two_doors,
 };

@@ -192,7 +192,7 @@ fn obstacle_states_are_where_a_kappa_rule_matched() {
 
 #[test]
 fn visited_states_are_marked_from_the_steps() {
-    use crate::agent::{EpisodeLog, Step};
+    use crate::episode::{EpisodeLog, Step};
     use crate::plan::Compilation;
     let f = two_doors();
     let plan = hand_plan(&f, "unsupervised");
