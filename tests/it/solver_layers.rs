@@ -387,7 +387,6 @@ fn the_runner_modules_follow_the_declared_layers() {
 /// then: each pair of edges, as the check reports them. A cycle that is gone must leave this
 /// list, so the list only shrinks.
 const KNOWN_CYCLES: &[(&str, &str, &str)] = &[
-    ("cas-cli", "aggregate", "plot"),
     ("cas-experiment", "spec", "spec::load"),
     ("cas-report", "plot", "summary"),
 ];

@@ -20,11 +20,35 @@ pub fn expected_trials(dir: &std::path::Path) -> Option<u32> {
         .and_then(|n| u32::try_from(n).ok())
 }
 
+/// Runs `f` on every variant directory of the sweep in `dir` that exists, then rebuilds
+/// `dir/sweep.md`.
+pub fn each_variant(
+    dir: &std::path::Path,
+    sweep: &cas_experiment::LoadedSpec,
+    mut f: impl FnMut(PathBuf) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    for name in sweep.spec.variant_names() {
+        let variant = cas_experiment::sweep::variant_dir(dir, name);
+        if variant.join("config.ron").exists() {
+            println!("{name}:");
+            f(variant)?;
+        } else {
+            println!(
+                "{name}: not started ({} has no config.ron)",
+                variant.display()
+            );
+        }
+    }
+    cas_experiment::sweep::rebuild_table(dir)?;
+    println!("sweep table: {}", dir.join("sweep.md").display());
+    Ok(())
+}
+
 /// Rebuilds `metrics/` and says which trials are missing; of a sweep directory, every
 /// variant's, then `sweep.md`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(sweep) = cas_experiment::sweep::sweep_of(&args.dir)? {
-        return crate::plot::each_variant(&args.dir, &sweep, |dir| run(Args { dir }));
+        return each_variant(&args.dir, &sweep, |dir| run(Args { dir }));
     }
     let options = AggregateOptions {
         expected_trials: expected_trials(&args.dir),

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use cas_report::{AggregateOptions, PaperReference, RunSettings};
 
-use crate::aggregate::expected_trials;
+use crate::aggregate::{each_variant, expected_trials};
 
 /// Arguments of `cas plot`.
 #[derive(clap::Args, Debug)]
@@ -42,30 +42,6 @@ fn paper_and_settings(dir: &std::path::Path) -> (PaperReference, RunSettings) {
             )
         }
     }
-}
-
-/// Runs `f` on every variant directory of the sweep in `dir` that exists, then rebuilds
-/// `dir/sweep.md`.
-pub fn each_variant(
-    dir: &std::path::Path,
-    sweep: &cas_experiment::LoadedSpec,
-    mut f: impl FnMut(PathBuf) -> anyhow::Result<()>,
-) -> anyhow::Result<()> {
-    for name in sweep.spec.variant_names() {
-        let variant = cas_experiment::sweep::variant_dir(dir, name);
-        if variant.join("config.ron").exists() {
-            println!("{name}:");
-            f(variant)?;
-        } else {
-            println!(
-                "{name}: not started ({} has no config.ron)",
-                variant.display()
-            );
-        }
-    }
-    cas_experiment::sweep::rebuild_table(dir)?;
-    println!("sweep table: {}", dir.join("sweep.md").display());
-    Ok(())
 }
 
 /// Rebuilds the derived files and lists what was written; of a sweep directory, every
