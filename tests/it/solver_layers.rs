@@ -386,10 +386,7 @@ fn the_runner_modules_follow_the_declared_layers() {
 /// The import cycles known when the check below was added, in modules others were changing
 /// then: each pair of edges, as the check reports them. A cycle that is gone must leave this
 /// list, so the list only shrinks.
-const KNOWN_CYCLES: &[(&str, &str, &str)] = &[
-    ("cas-experiment", "spec", "spec::load"),
-    ("cas-report", "plot", "summary"),
-];
+const KNOWN_CYCLES: &[(&str, &str, &str)] = &[("cas-report", "plot", "summary")];
 
 /// Every crate of the workspace: no import cycle between its modules (the paths the layer
 /// checks read: `crate::`, `super::` and `self::`, outside test code), but the

@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use cas_domain::{FileError, SourceFile};
 
-use super::{BUILTIN, ExperimentSpec, builtin, builtin_names};
+use super::bundled::{BUILTIN, builtin, builtin_names};
+use super::experiment::ExperimentSpec;
 use crate::bundle::{BundleError, DomainBundle};
 
 /// Where a spec came from.
