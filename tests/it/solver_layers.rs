@@ -383,14 +383,8 @@ fn the_runner_modules_follow_the_declared_layers() {
     assert!(found.is_empty(), "{found:#?}");
 }
 
-/// The import cycles known when the check below was added, in modules others were changing
-/// then: each pair of edges, as the check reports them. A cycle that is gone must leave this
-/// list, so the list only shrinks.
-const KNOWN_CYCLES: &[(&str, &str, &str)] = &[("cas-report", "plot", "summary")];
-
 /// Every crate of the workspace: no import cycle between its modules (the paths the layer
-/// checks read: `crate::`, `super::` and `self::`, outside test code), but the
-/// [`KNOWN_CYCLES`].
+/// checks read: `crate::`, `super::` and `self::`, outside test code).
 #[test]
 fn no_crate_has_an_import_cycle_between_its_modules() {
     let crates = Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates");
@@ -408,20 +402,7 @@ fn no_crate_has_an_import_cycle_between_its_modules() {
         found.extend(cycles(edges).into_iter().map(|c| format!("{name}: {c}")));
     }
     assert!(read > 10, "read only {read} crates in {}", crates.display());
-    let known: Vec<String> = KNOWN_CYCLES
-        .iter()
-        .flat_map(|&(krate, a, b)| {
-            [(a, b), (b, a)]
-                .map(|(from, to)| format!("{krate}: import cycle through `{from}` -> `{to}`"))
-        })
-        .collect();
-    let new: Vec<&String> = found.iter().filter(|c| !known.contains(c)).collect();
-    assert!(new.is_empty(), "{new:#?}");
-    let gone: Vec<&String> = known.iter().filter(|c| !found.contains(c)).collect();
-    assert!(
-        gone.is_empty(),
-        "fixed: remove from KNOWN_CYCLES: {gone:#?}"
-    );
+    assert!(found.is_empty(), "{found:#?}");
 }
 
 #[test]

@@ -22,6 +22,7 @@ pub mod metrics;
 mod plot;
 mod read;
 pub mod rows;
+mod settings;
 mod stats;
 mod summary;
 mod writer;
@@ -42,10 +43,11 @@ pub use rows::{
     ActionsPerLevelRow, DONE_FILE, EpisodeRow, FeedbackRow, LevelOptimalityRow, PolicyRow,
     SCHEMA_VERSION, Signal, Subset, TRIAL_FILES, trial_dir_name,
 };
+pub use settings::RunSettings;
 pub use stats::mean_stderr;
 pub use summary::{
     Claim, DIFFERENCES_ANCHOR, PaperCurve, PaperLevelOptimality, PaperLevelRow, PaperNotes,
-    PaperReference, Relation, RunSettings, SUMMARY_FILE, render_summary, summarize,
+    PaperReference, Relation, SUMMARY_FILE, render_summary, summarize,
 };
 pub use writer::{TrialWriter, write_rows};
 

@@ -19,8 +19,8 @@ use crate::fsio;
 use crate::metrics::{EpisodeStat, METRICS_DIR, Metrics};
 use crate::read;
 use crate::rows::{EpisodeRow, PolicyRow, Subset};
+use crate::settings::RunSettings;
 use crate::stats::mean_stderr;
-use crate::summary::RunSettings;
 
 /// The plots directory inside a run directory.
 pub const PLOTS_DIR: &str = "plots";

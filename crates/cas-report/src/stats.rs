@@ -1,4 +1,4 @@
-//! Mean and standard error over trials.
+//! Mean and standard error over trials, and how the tables print them.
 
 /// The mean and the standard error of the mean of `xs`, summed sequentially in the given order
 /// (trial order), so the result is the same bytes on every run.
@@ -17,6 +17,11 @@ pub fn mean_stderr(xs: &[f64]) -> Option<(f64, f64)> {
     let ss: f64 = xs.iter().map(|x| (x - mean) * (x - mean)).sum();
     let stderr = (ss / ((n - 1) as f64 * n as f64)).sqrt();
     Some((mean, stderr))
+}
+
+/// A mean ± its standard error as the tables print it, one decimal each.
+pub(crate) fn pm(mean: f64, stderr: f64) -> String {
+    format!("{mean:.1} ± {stderr:.1}")
 }
 
 #[cfg(test)]

@@ -16,7 +16,7 @@ use crate::ReportError;
 use crate::fsio;
 use crate::metrics::{EpisodeStat, METRICS_DIR, Metrics};
 use crate::rows::Subset;
-use crate::summary::pm;
+use crate::stats::pm;
 
 /// The table [`compare`] writes.
 pub const COMPARE_TABLE: &str = "compare.md";
