@@ -269,3 +269,39 @@ fn signals_note() -> String {
      here stops at λ-stationarity (Definition 4.4), a stopping rule the paper does not give."
         .into()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn claims_print_like_the_paper() {
+        assert_eq!(Claim::about(275.0).to_string(), "≈275");
+        assert_eq!(Claim::below(60.0).to_string(), "<60");
+        assert_eq!(Claim::about(12.5).to_string(), "≈12.5");
+    }
+
+    #[test]
+    fn known_experiments_have_their_references() {
+        assert_eq!(
+            PaperReference::for_experiment("campus-single"),
+            PaperReference::campus_single()
+        );
+        assert_eq!(
+            PaperReference::for_experiment("campus-random").total_signals,
+            Some(Claim::about(375.0))
+        );
+        assert_eq!(
+            PaperReference::for_experiment("av-passing").total_signals,
+            Some(Claim::below(60.0))
+        );
+        let other = PaperReference::for_experiment("toy");
+        assert_eq!(other.experiment, "toy");
+        assert!(!other.has_values());
+        // Table 1 rows each sum to 100 (up to the paper's rounding).
+        for r in PaperReference::campus_single().actions_per_level {
+            let sum: f64 = r.percent.iter().sum();
+            assert!((sum - 100.0).abs() < 0.05, "episode {}: {sum}", r.episode);
+        }
+    }
+}
