@@ -5,8 +5,11 @@ use cas_domain::{DomainBuilder, FeatureSchema};
 use cas_ssp::{Defect, Tolerance, check};
 use proptest::prelude::*;
 
+use super::render::number;
 use super::*;
-use crate::CostWeights;
+use crate::{CostWeights, OverrideEffect};
+use cas_autonomy::{Level, Mode};
+use cas_feedback::Signal;
 
 const NONE: Level = Level::new(0);
 const VERIFIED: Level = Level::new(1);
