@@ -3,12 +3,12 @@
 use std::collections::BTreeSet;
 
 use cas_autonomy::{AutonomyProfile, KappaClasses, Level, LevelSet, Mode};
-use cas_compose::{Cas, CasParts, OverrideEffect};
+use cas_compose::OverrideEffect;
 use cas_domain::{ActionId, Ssp, StateId, Successor};
-use cas_feedback::{FeedbackEstimator, FeedbackProfile, Human, Signal};
+use cas_feedback::{FeedbackEstimator, Human, Signal};
 use rand::{Rng, RngExt};
 
-use crate::episode::{EpisodeLog, KappaChange, Step};
+use crate::episode::{EpisodeLog, Step};
 use crate::explore::sample_index;
 use crate::observe::{EpisodeStart, ObservedHuman, StepStart, Unobserved};
 use crate::plan::{Plan, Planner, SolveTimes};
@@ -369,149 +369,6 @@ impl Agent {
         }
         Ok(log)
     }
-
-    /// The human withdrew `level` after stopping the agent at row `r`: remove it from κ on the
-    /// whole class of `r`, remember it as refused, and log the change. A row left without any
-    /// level keeps the manual levels (the human can always do the action); without a manual
-    /// level in ℒ it keeps the level.
-    fn withdraw(
-        &mut self,
-        world: &World,
-        r: usize,
-        level: Level,
-        log: &mut EpisodeLog,
-    ) -> Result<(), AgentError> {
-        let manual = world.levels.with_mode(Mode::Manual);
-        self.refused.insert((self.classes.class(r), level));
-        self.update_class(r, log, |set| {
-            let left = set.without(level);
-            if !left.is_empty() {
-                left
-            } else if !manual.is_empty() {
-                manual
-            } else {
-                set
-            }
-        })
-    }
-
-    /// Applies `change` to κ on every row of the class of `r`, logging each row that changed
-    /// (the row `r` first).
-    fn update_class(
-        &mut self,
-        r: usize,
-        log: &mut EpisodeLog,
-        change: impl Fn(LevelSet) -> LevelSet,
-    ) -> Result<(), AgentError> {
-        let rows = std::iter::once(r).chain(
-            self.classes
-                .rows_like(r)
-                .iter()
-                .copied()
-                .filter(|&x| x != r),
-        );
-        let rows: Vec<usize> = rows.collect();
-        for x in rows {
-            let (s, a) = {
-                let index = self.kappa.row_index();
-                (index.row_state(x), index.row_action(x))
-            };
-            let before = self.kappa.allowed_row(x);
-            let after = change(before);
-            if after != before {
-                self.kappa.set(s, a, after)?;
-                log.kappa_changes.push(KappaChange {
-                    state: s,
-                    action: a,
-                    before,
-                    after,
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// Re-plans from `s_bar` with every (s, a, l) stopped in this episode forbidden.
-    fn replan(
-        &mut self,
-        world: &World,
-        lambda: &FeedbackProfile,
-        exec: &mut Execution,
-        s_bar: StateId,
-        s: StateId,
-        log: &mut EpisodeLog,
-    ) -> Result<(), AgentError> {
-        let kappa = episode_kappa(&self.kappa, &exec.forbidden, world)?;
-        let context = || format!("re-plan after a stop at state {s}");
-        let cas = compose(world, &kappa, lambda, &context())?;
-        let (solution, seconds) = self.planner.replan(
-            &cas,
-            s_bar,
-            &self.config.solver,
-            &exec.values,
-            &exec.policy,
-            context,
-        )?;
-        self.planner.times.replan.push(seconds);
-        exec.values = solution.values;
-        exec.policy = solution.policy;
-        log.solves += 1;
-        Ok(())
-    }
-}
-
-/// κ for the rest of an episode: the agent's κ without the levels stopped in this episode. A
-/// row whose every level was stopped keeps only the manual levels (the human can always do
-/// it), even if they were not in κ; without a manual level in ℒ it keeps its last level.
-fn episode_kappa(
-    kappa: &AutonomyProfile,
-    forbidden: &BTreeSet<(usize, Level)>,
-    world: &World,
-) -> Result<AutonomyProfile, AgentError> {
-    let mut out = kappa.clone();
-    let manual = world.levels.with_mode(Mode::Manual);
-    let index = kappa.row_index();
-    let mut rows: Vec<usize> = forbidden.iter().map(|&(r, _)| r).collect();
-    rows.dedup();
-    for r in rows {
-        let stopped: LevelSet = forbidden
-            .range((r, Level::new(0))..=(r, Level::new(LevelSet::CAPACITY - 1)))
-            .map(|&(_, l)| l)
-            .collect();
-        let left = kappa.allowed_row(r).difference(stopped);
-        let set = if !left.is_empty() {
-            left
-        } else if !manual.is_empty() {
-            manual
-        } else {
-            kappa.allowed_row(r)
-        };
-        out.set(index.row_state(r), index.row_action(r), set)?;
-    }
-    Ok(out)
-}
-
-/// Composes the CAS of `world` with κ = `kappa` and λ = `lambda`.
-pub(crate) fn compose<'a>(
-    world: &World<'a>,
-    kappa: &'a AutonomyProfile,
-    lambda: &'a FeedbackProfile,
-    context: &str,
-) -> Result<Cas<'a>, AgentError> {
-    Cas::new(CasParts {
-        domain: world.domain,
-        levels: world.levels,
-        kappa,
-        autonomy_cost: world.autonomy_cost,
-        feedback: lambda,
-        human_cost: world.human_cost,
-        human_transition: world.human_transition,
-        config: world.cas_config,
-    })
-    .map_err(|source| AgentError::Compose {
-        context: context.to_string(),
-        source,
-    })
 }
 
 /// [`AgentError::Halted`] if the human asked to halt the episode.
@@ -525,11 +382,14 @@ fn halted(human: &mut dyn ObservedHuman) -> Result<(), AgentError> {
 mod authors;
 mod deferred;
 mod gated;
+mod kappa;
+mod replan;
 
 use authors::AfterEpisode;
 use gated::StepSite;
 #[cfg(test)]
 use gated::{LevelAt, draw_belief, gated_distribution};
+pub(crate) use replan::compose;
 
 #[cfg(test)]
 mod tests;

@@ -4,9 +4,9 @@
 use std::collections::BTreeSet;
 
 use cas_autonomy::{Level, LevelSet, Levels, Mode};
-use cas_compose::OverrideEffect;
+use cas_compose::{Cas, OverrideEffect};
 use cas_domain::{ActionId, StateId};
-use cas_feedback::{Human, HumanTruth, Judgement, Signal};
+use cas_feedback::{FeedbackProfile, Human, HumanTruth, Judgement, Signal};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
