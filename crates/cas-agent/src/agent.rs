@@ -3,100 +3,16 @@
 use std::collections::BTreeSet;
 
 use cas_autonomy::{AutonomyProfile, KappaClasses, Level, LevelSet, Mode};
-use cas_compose::{Cas, CasParts, OverrideEffect};
+use cas_compose::OverrideEffect;
 use cas_domain::{ActionId, Ssp, StateId, Successor};
-use cas_feedback::{FeedbackEstimator, FeedbackProfile, Human, Signal};
+use cas_feedback::{FeedbackEstimator, Human, Signal};
 use rand::{Rng, RngExt};
 
+use crate::episode::{EpisodeLog, Step};
 use crate::explore::sample_index;
 use crate::observe::{EpisodeStart, ObservedHuman, StepStart, Unobserved};
-use crate::plan::{Compilation, Plan, Planner, SolveTimes};
+use crate::plan::{Plan, Planner, SolveTimes};
 use crate::{AgentConfig, AgentError, Exploration, World};
-
-/// One executed step.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Step {
-    /// The domain state s the step was taken in.
-    pub state: StateId,
-    /// The level component of the CAS state s̄ = (s, l_prev): the level of the previous step
-    /// (the start level for the first step).
-    pub level_before: Level,
-    /// The domain action a.
-    pub action: ActionId,
-    /// The level the action was executed at (after exploration).
-    pub level: Level,
-    /// The level the plan chose (before exploration).
-    pub planned_level: Level,
-    /// The human's signal, at verified and supervised levels.
-    pub signal: Option<Signal>,
-    /// The level gated exploration asked permission for, and the answer.
-    pub permission: Option<(Level, bool)>,
-    /// Whether the human, having stopped the step (⊖ or ⊘), withdrew `level` from κ(s, a)
-    /// ([`Human::withdraw`]).
-    pub withdrawn: bool,
-    /// The step's cost: C̄(s̄, (a, level)) with the expected signal cost replaced by the cost
-    /// of the signal received (`HumanCost::signal_cost`; C̄ itself when no signal has a cost).
-    pub cost: f64,
-    /// The domain state the step led to.
-    pub next_state: StateId,
-}
-
-/// A change of κ(s, a) made during an episode (a grant by gated exploration, or the authors'
-/// update after execution).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct KappaChange {
-    /// The domain state.
-    pub state: StateId,
-    /// The domain action.
-    pub action: ActionId,
-    /// κ(s, a) before.
-    pub before: LevelSet,
-    /// κ(s, a) after.
-    pub after: LevelSet,
-}
-
-/// One call of [`Human::permit`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PermissionRequest {
-    /// The domain state.
-    pub state: StateId,
-    /// The domain action.
-    pub action: ActionId,
-    /// The level asked for.
-    pub level: Level,
-    /// The answer.
-    pub granted: bool,
-}
-
-/// What happened in one episode.
-#[derive(Clone, Debug, PartialEq)]
-pub struct EpisodeLog {
-    /// V̄(s̄₀) of the plan made at the episode start (under λ̂ and κ as they were then).
-    pub expected_cost: f64,
-    /// The sum of the executed steps' costs ([`Step::cost`]).
-    pub realised_cost: f64,
-    /// Every executed step, in order.
-    pub steps: Vec<Step>,
-    /// Whether the episode hit `max_steps` before reaching a goal.
-    pub truncated: bool,
-    /// The episode-start plan (policy, values, κ at the start).
-    pub plan: Plan,
-    /// Solves in the episode: 1 for the episode-start plan plus one per re-plan.
-    pub solves: u32,
-    /// Whether the episode-start plan was compiled anew or refilled.
-    pub compilation: Compilation,
-    /// Every change of κ in the episode, in order.
-    pub kappa_changes: Vec<KappaChange>,
-    /// Every permission request to the human in the episode, in order.
-    pub permission_requests: Vec<PermissionRequest>,
-}
-
-impl EpisodeLog {
-    /// The signals received, in order.
-    pub fn signals(&self) -> impl Iterator<Item = Signal> + '_ {
-        self.steps.iter().filter_map(|s| s.signal)
-    }
-}
 
 /// A competence-aware agent: owns κ, the λ̂ estimator, the exploration state and the warm-start
 /// data, and runs episodes.
@@ -453,149 +369,6 @@ impl Agent {
         }
         Ok(log)
     }
-
-    /// The human withdrew `level` after stopping the agent at row `r`: remove it from κ on the
-    /// whole class of `r`, remember it as refused, and log the change. A row left without any
-    /// level keeps the manual levels (the human can always do the action); without a manual
-    /// level in ℒ it keeps the level.
-    fn withdraw(
-        &mut self,
-        world: &World,
-        r: usize,
-        level: Level,
-        log: &mut EpisodeLog,
-    ) -> Result<(), AgentError> {
-        let manual = world.levels.with_mode(Mode::Manual);
-        self.refused.insert((self.classes.class(r), level));
-        self.update_class(r, log, |set| {
-            let left = set.without(level);
-            if !left.is_empty() {
-                left
-            } else if !manual.is_empty() {
-                manual
-            } else {
-                set
-            }
-        })
-    }
-
-    /// Applies `change` to κ on every row of the class of `r`, logging each row that changed
-    /// (the row `r` first).
-    fn update_class(
-        &mut self,
-        r: usize,
-        log: &mut EpisodeLog,
-        change: impl Fn(LevelSet) -> LevelSet,
-    ) -> Result<(), AgentError> {
-        let rows = std::iter::once(r).chain(
-            self.classes
-                .rows_like(r)
-                .iter()
-                .copied()
-                .filter(|&x| x != r),
-        );
-        let rows: Vec<usize> = rows.collect();
-        for x in rows {
-            let (s, a) = {
-                let index = self.kappa.row_index();
-                (index.row_state(x), index.row_action(x))
-            };
-            let before = self.kappa.allowed_row(x);
-            let after = change(before);
-            if after != before {
-                self.kappa.set(s, a, after)?;
-                log.kappa_changes.push(KappaChange {
-                    state: s,
-                    action: a,
-                    before,
-                    after,
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// Re-plans from `s_bar` with every (s, a, l) stopped in this episode forbidden.
-    fn replan(
-        &mut self,
-        world: &World,
-        lambda: &FeedbackProfile,
-        exec: &mut Execution,
-        s_bar: StateId,
-        s: StateId,
-        log: &mut EpisodeLog,
-    ) -> Result<(), AgentError> {
-        let kappa = episode_kappa(&self.kappa, &exec.forbidden, world)?;
-        let context = || format!("re-plan after a stop at state {s}");
-        let cas = compose(world, &kappa, lambda, &context())?;
-        let (solution, seconds) = self.planner.replan(
-            &cas,
-            s_bar,
-            &self.config.solver,
-            &exec.values,
-            &exec.policy,
-            context,
-        )?;
-        self.planner.times.replan.push(seconds);
-        exec.values = solution.values;
-        exec.policy = solution.policy;
-        log.solves += 1;
-        Ok(())
-    }
-}
-
-/// κ for the rest of an episode: the agent's κ without the levels stopped in this episode. A
-/// row whose every level was stopped keeps only the manual levels (the human can always do
-/// it), even if they were not in κ; without a manual level in ℒ it keeps its last level.
-fn episode_kappa(
-    kappa: &AutonomyProfile,
-    forbidden: &BTreeSet<(usize, Level)>,
-    world: &World,
-) -> Result<AutonomyProfile, AgentError> {
-    let mut out = kappa.clone();
-    let manual = world.levels.with_mode(Mode::Manual);
-    let index = kappa.row_index();
-    let mut rows: Vec<usize> = forbidden.iter().map(|&(r, _)| r).collect();
-    rows.dedup();
-    for r in rows {
-        let stopped: LevelSet = forbidden
-            .range((r, Level::new(0))..=(r, Level::new(LevelSet::CAPACITY - 1)))
-            .map(|&(_, l)| l)
-            .collect();
-        let left = kappa.allowed_row(r).difference(stopped);
-        let set = if !left.is_empty() {
-            left
-        } else if !manual.is_empty() {
-            manual
-        } else {
-            kappa.allowed_row(r)
-        };
-        out.set(index.row_state(r), index.row_action(r), set)?;
-    }
-    Ok(out)
-}
-
-/// Composes the CAS of `world` with κ = `kappa` and λ = `lambda`.
-pub(crate) fn compose<'a>(
-    world: &World<'a>,
-    kappa: &'a AutonomyProfile,
-    lambda: &'a FeedbackProfile,
-    context: &str,
-) -> Result<Cas<'a>, AgentError> {
-    Cas::new(CasParts {
-        domain: world.domain,
-        levels: world.levels,
-        kappa,
-        autonomy_cost: world.autonomy_cost,
-        feedback: lambda,
-        human_cost: world.human_cost,
-        human_transition: world.human_transition,
-        config: world.cas_config,
-    })
-    .map_err(|source| AgentError::Compose {
-        context: context.to_string(),
-        source,
-    })
 }
 
 /// [`AgentError::Halted`] if the human asked to halt the episode.
@@ -609,11 +382,14 @@ fn halted(human: &mut dyn ObservedHuman) -> Result<(), AgentError> {
 mod authors;
 mod deferred;
 mod gated;
+mod kappa;
+mod replan;
 
 use authors::AfterEpisode;
 use gated::StepSite;
 #[cfg(test)]
 use gated::{LevelAt, draw_belief, gated_distribution};
+pub(crate) use replan::compose;
 
 #[cfg(test)]
 mod tests;
