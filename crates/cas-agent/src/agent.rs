@@ -383,6 +383,8 @@ mod authors;
 mod deferred;
 mod gated;
 mod kappa;
+
+pub use kappa::after_withdrawal;
 mod replan;
 
 use authors::AfterEpisode;

@@ -106,7 +106,7 @@ mod observe;
 mod plan;
 mod replay;
 
-pub use agent::Agent;
+pub use agent::{Agent, after_withdrawal};
 pub use config::{
     AgentConfig, AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope, World, estimator_for,
 };

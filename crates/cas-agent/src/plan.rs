@@ -307,7 +307,7 @@ impl Planner {
     ) -> Result<(Solution, Compilation), AgentError> {
         let context = "episode start";
         let goals = goal_mask(cas);
-        let how = self.compiled.as_mut().and_then(|c| c.reuse(cas));
+        let how = self.compiled.as_mut().and_then(|c| c.reuse(cas, &goals));
         let how = match how {
             Some(how) => how,
             None => {
@@ -435,9 +435,8 @@ impl Compiled {
     /// a compile would: re-reading the changed states (in place when their pattern is the
     /// same), or refilling every row when the goals and κ are the same but the rest of the
     /// world cannot be compared. `None`: compile.
-    fn reuse(&mut self, cas: &Cas<'_>) -> Option<Compilation> {
+    fn reuse(&mut self, cas: &Cas<'_>, goals: &[bool]) -> Option<Compilation> {
         let p = cas.parts();
-        let goals = goal_mask(cas);
         let how = match self.changes(cas) {
             Some(c) if !c.kappa && !c.domain => {
                 self.model.refill_states(cas, &c.states).ok()?;
@@ -463,7 +462,9 @@ impl Compiled {
             }
             None => return None,
         };
-        self.goals = goals;
+        if self.goals != goals {
+            self.goals = goals.to_vec();
+        }
         if self.feedback != *p.feedback {
             self.feedback = p.feedback.clone();
         }

@@ -232,17 +232,9 @@ impl<'a> OperatorHuman<'a> {
         })
     }
 
-    /// A withdrawal leaves the manual levels where no level would be left (as the agent does).
+    /// κ after a withdrawal, as the agent will apply it ([`cas_agent::after_withdrawal`]).
     fn after_withdrawal(&self, set: LevelSet, level: Level) -> LevelSet {
-        let left = set.without(level);
-        let manual = self.scene.levels.with_mode(Mode::Manual);
-        if !left.is_empty() {
-            left
-        } else if !manual.is_empty() {
-            manual
-        } else {
-            set
-        }
+        cas_agent::after_withdrawal(self.scene.levels, set, level)
     }
 
     /// One item of a batched review: asked with the whole list on screen, unless the person

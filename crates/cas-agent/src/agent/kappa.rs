@@ -1,11 +1,26 @@
 //! κ changed by the human's answers during an episode: a withdrawal after a stop, and any
 //! change applied to the whole class of a row.
 
-use cas_autonomy::{Level, LevelSet, Mode};
+use cas_autonomy::{Level, LevelSet, Levels, Mode};
 
 use super::Agent;
 use crate::episode::{EpisodeLog, KappaChange};
 use crate::{AgentError, World};
+
+/// κ(s, a) after the human withdraws `level` from `set`: the rest, or, where nothing would be
+/// left, the manual levels of `levels` (the human can always do the action); without a manual
+/// level in ℒ, `set` unchanged. What the agent applies, and what the operator shows before.
+pub fn after_withdrawal(levels: &Levels, set: LevelSet, level: Level) -> LevelSet {
+    let left = set.without(level);
+    let manual = levels.with_mode(Mode::Manual);
+    if !left.is_empty() {
+        left
+    } else if !manual.is_empty() {
+        manual
+    } else {
+        set
+    }
+}
 
 impl Agent {
     /// The human withdrew `level` after stopping the agent at row `r`: remove it from κ on the
@@ -19,18 +34,8 @@ impl Agent {
         level: Level,
         log: &mut EpisodeLog,
     ) -> Result<(), AgentError> {
-        let manual = world.levels.with_mode(Mode::Manual);
         self.refused.insert((self.classes.class(r), level));
-        self.update_class(r, log, |set| {
-            let left = set.without(level);
-            if !left.is_empty() {
-                left
-            } else if !manual.is_empty() {
-                manual
-            } else {
-                set
-            }
-        })
+        self.update_class(r, log, |set| after_withdrawal(world.levels, set, level))
     }
 
     /// Applies `change` to κ on every row of the class of `r`, logging each row that changed
