@@ -1,21 +1,26 @@
 //! `cas plot DIR`: rebuild `metrics/`, `plots/` and `summary.md` from `trials/`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use cas_report::{AggregateOptions, PaperReference, RunSettings};
+use serde_json::json;
 
-use crate::aggregate::{each_variant, expected_trials};
+use crate::aggregate::{Report, aggregate_json, each_variant, expected_trials, missing_lines};
 
 /// Arguments of `cas plot`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The run directory.
     pub dir: PathBuf,
+    /// Print one JSON object (the trials counted, the missing ones, the plots and summary
+    /// written; of a sweep, one entry per variant) instead of the text lines.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The paper reference and the settings of the run: its `config.ron` names the experiment, and
 /// its `inputs/domain/` holds the domain files τ and the human's ε come from.
-fn paper_and_settings(dir: &std::path::Path) -> (PaperReference, RunSettings) {
+fn paper_and_settings(dir: &Path) -> (PaperReference, RunSettings) {
     let config = dir.join("config.ron");
     let loaded = config
         .to_str()
@@ -44,30 +49,47 @@ fn paper_and_settings(dir: &std::path::Path) -> (PaperReference, RunSettings) {
     }
 }
 
+/// Rebuilds the derived files of the run directory `dir`.
+fn plot_one(dir: &Path) -> anyhow::Result<Report> {
+    let options = AggregateOptions {
+        expected_trials: expected_trials(dir),
+    };
+    let (paper, settings) = paper_and_settings(dir);
+    let report = cas_report::rebuild(dir, &paper, &settings, &options)?;
+    let mut lines = missing_lines(&report.aggregate, false);
+    for path in &report.plots.written {
+        lines.push(format!("wrote {}", path.display()));
+    }
+    for why in &report.plots.skipped {
+        lines.push(format!("skipped: {why}"));
+    }
+    lines.push(format!("summary: {}", report.summary.display()));
+    let mut map = aggregate_json(&report.aggregate);
+    map.insert("metrics".into(), json!(dir.join(cas_report::METRICS_DIR)));
+    map.insert("plots".into(), json!(report.plots.written));
+    map.insert(
+        "skipped".into(),
+        json!(
+            report
+                .plots
+                .skipped
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+        ),
+    );
+    map.insert("summary".into(), json!(report.summary));
+    Ok(Report {
+        lines,
+        json: serde_json::Value::Object(map),
+    })
+}
+
 /// Rebuilds the derived files and lists what was written; of a sweep directory, every
 /// variant's, then `sweep.md`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(sweep) = cas_experiment::sweep::sweep_of(&args.dir)? {
-        return each_variant(&args.dir, &sweep, |dir| run(Args { dir }));
+        return each_variant(&args.dir, &sweep, args.json, plot_one);
     }
-    let options = AggregateOptions {
-        expected_trials: expected_trials(&args.dir),
-    };
-    let (paper, settings) = paper_and_settings(&args.dir);
-    let report = cas_report::rebuild(&args.dir, &paper, &settings, &options)?;
-    for t in &report.aggregate.missing {
-        println!("missing trial {}: {}", t.index, t.reason);
-    }
-    let more = report.aggregate.missing_count - report.aggregate.missing.len() as u64;
-    if more > 0 {
-        println!("… and {more} more missing trials");
-    }
-    for path in &report.plots.written {
-        println!("wrote {}", path.display());
-    }
-    for why in &report.plots.skipped {
-        println!("skipped: {why}");
-    }
-    println!("summary: {}", report.summary.display());
-    Ok(())
+    plot_one(&args.dir)?.print(args.json)
 }

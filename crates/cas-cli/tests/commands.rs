@@ -168,6 +168,39 @@ fn experiment_runs_refuses_to_overwrite_and_aggregate_names_missing_trials() {
     );
     assert!(rebuilt.starts_with("# av-passing: summary"), "{rebuilt}");
 
+    // --json says the same as one object.
+    let agg: serde_json::Value =
+        serde_json::from_str(&ok(&["aggregate", out_s, "--json"])).unwrap();
+    assert_eq!(agg["trials"][0]["index"], 0, "{agg}");
+    assert_eq!(agg["trials"][0]["episodes"], 3, "{agg}");
+    assert_eq!(agg["trials"].as_array().map(Vec::len), Some(1), "{agg}");
+    assert_eq!(agg["missing"][0]["index"], 1, "{agg}");
+    assert_eq!(agg["missing"][0]["reason"], "no directory", "{agg}");
+    assert_eq!(agg["missing_count"], 1, "{agg}");
+    assert_eq!(
+        agg["metrics"],
+        out.join("metrics").to_str().unwrap(),
+        "{agg}"
+    );
+    let plot: serde_json::Value = serde_json::from_str(&ok(&["plot", out_s, "--json"])).unwrap();
+    assert_eq!(plot["missing_count"], 1, "{plot}");
+    let plots = plot["plots"].as_array().unwrap();
+    assert!(
+        plots
+            .iter()
+            .any(|p| p.as_str().unwrap().ends_with("expected_cost.svg")),
+        "{plot}"
+    );
+    assert!(
+        !plot["skipped"].as_array().unwrap().is_empty(),
+        "the AV has no policy map: {plot}"
+    );
+    assert_eq!(
+        plot["summary"],
+        out.join("summary.md").to_str().unwrap(),
+        "{plot}"
+    );
+
     // --force replaces the directory.
     let mut forced = args.to_vec();
     forced.push("--force");

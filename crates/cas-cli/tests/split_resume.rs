@@ -178,6 +178,18 @@ fn a_planned_sweep_runs_one_job_per_variant_and_trial_then_resume_tabulates_it()
         fs::read_to_string(full.join("sweep.md")).unwrap(),
         fs::read_to_string(planned.join("sweep.md")).unwrap()
     );
+    // `aggregate --json` of a sweep: one entry per variant, each with its own report.
+    let agg: serde_json::Value =
+        serde_json::from_str(&ok(&["aggregate", s(&planned), "--json"])).unwrap();
+    let listed = agg["variants"].as_array().unwrap();
+    assert_eq!(listed.len(), variants.len(), "{agg}");
+    for (entry, v) in listed.iter().zip(variants) {
+        assert_eq!(entry["name"], v, "{agg}");
+        assert_eq!(entry["started"], true, "{agg}");
+        assert_eq!(entry["result"]["missing_count"], 0, "{agg}");
+        assert_eq!(entry["result"]["trials"].as_array().unwrap().len(), 2);
+    }
+    assert_eq!(agg["table"], planned.join("sweep.md").to_str().unwrap());
     // A variant of a plain spec, and a missing variant, are refused.
     let e = fails_v(&experiment(&[
         "--variant",
