@@ -89,6 +89,49 @@ struct SolveArgs {
     threads: Option<usize>,
 }
 
+/// The command-line reference (`docs/cli.md`): every command that `cas --help` lists, with its
+/// full `--help` text, generated from the same definitions clap parses with.
+///
+/// The hidden `cas dev …` steps are left out; so is the version line, which depends on the
+/// build. Regenerate the file with `cargo run -p cas-cli -- dev cli-reference > docs/cli.md`.
+pub fn cli_reference() -> String {
+    let mut top = Cli::command();
+    top.build();
+    let mut out = String::from(
+        "# The `cas` command line\n\n\
+         Every command of `cas` with its full `--help` text. This file is generated from the\n\
+         command definitions (`cargo run -p cas-cli -- dev cli-reference > docs/cli.md`); a test\n\
+         fails when it is out of date. What the commands write: `docs/output-format.md`; the\n\
+         experiment specs they read: `docs/spec-format.md`; the domain files:\n\
+         `docs/domain-files.md`.\n\n",
+    );
+    let mut help = |cmd: &mut clap::Command, title: &str| {
+        // Trailing blanks trimmed: clap indents its empty lines, and editors strip them.
+        let text = cmd.render_long_help().to_string();
+        let lines: Vec<&str> = text.trim_end().lines().map(str::trim_end).collect();
+        out.push_str(&format!(
+            "## {title}\n\n```text\n{}\n```\n\n",
+            lines.join("\n")
+        ));
+    };
+    help(&mut top.clone(), "cas");
+    let names: Vec<String> = top
+        .get_subcommands()
+        // `help` only repeats what each command's own `--help` says.
+        .filter(|c| !c.is_hide_set() && c.get_name() != "help")
+        .map(|c| c.get_name().to_string())
+        .collect();
+    for name in names {
+        let sub = top
+            .find_subcommand_mut(&name)
+            .expect("the name was just listed");
+        help(sub, &format!("cas {name}"));
+    }
+    out.truncate(out.trim_end().len());
+    out.push('\n');
+    out
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Solve a domain's CAS (a directory or an experiment's) or an explicit model; prints one

@@ -4,7 +4,7 @@
 use std::process::Output;
 
 mod common;
-use common::cas_in;
+use common::{cas_in, ok, root};
 
 fn json(o: &Output) -> serde_json::Value {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -98,4 +98,30 @@ fn scale_campus_writes_a_domain_directory_that_loads() {
         String::from_utf8(o.stderr).unwrap(),
         "error: --factor must be at least 1\n"
     );
+}
+
+#[test]
+fn the_cli_reference_in_docs_is_the_one_the_commands_define() {
+    let generated = ok(&["dev", "cli-reference"]);
+    let path = root().join("docs/cli.md");
+    let file = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        file == generated,
+        "{} is out of date: regenerate it with \
+         `cargo run -p cas-cli -- dev cli-reference > docs/cli.md`",
+        path.display()
+    );
+    // Every command `cas --help` lists has its section, and the hidden ones none.
+    for name in [
+        "solve",
+        "experiment",
+        "aggregate",
+        "plot",
+        "operate",
+        "list",
+        "new",
+    ] {
+        assert!(file.contains(&format!("\n## cas {name}\n")), "{name}");
+    }
+    assert!(!file.contains("## cas dev"));
 }

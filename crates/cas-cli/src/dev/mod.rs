@@ -21,6 +21,9 @@ enum DevCommand {
     /// Write a generated benchmark instance as Storm explicit files; prints one JSON object
     /// (`cargo xtask bench-peers`, docs/performance.md).
     WriteInstance(write_instance::Args),
+    /// Print the command-line reference, `docs/cli.md`, from the definitions of the commands
+    /// (a test keeps the file equal to it).
+    CliReference,
 }
 
 /// Runs the dev command.
@@ -28,5 +31,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     match args.command {
         DevCommand::ScaleCampus(args) => scale_campus::run(args),
         DevCommand::WriteInstance(args) => write_instance::run(args),
+        DevCommand::CliReference => {
+            print!("{}", crate::cli_reference());
+            Ok(())
+        }
     }
 }
