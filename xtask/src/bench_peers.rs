@@ -111,7 +111,7 @@ pub fn run(args: Args) -> Result<()> {
 
     let python = storm::ensure_venv(&root)?;
     eprintln!("== building cas");
-    let cas_bin = crate::cas::build(&root)?;
+    let cas_bin = crate::cas::build(&root, &["lu"])?;
     let cas = (!args.storm_only).then_some(&cas_bin);
 
     let mut models: Vec<(&str, usize)> = args.sizes.iter().map(|&n| ("grid", n)).collect();

@@ -50,13 +50,18 @@ fn target_dir_of(cmd: &mut Command) -> Result<PathBuf> {
     Ok(PathBuf::from(dir))
 }
 
-/// Builds `cas` (`cargo build --release --locked -p cas-cli` in `root`) and returns the
+/// Builds `cas` (`cargo build --release --locked -p cas-cli` in `root`, with cas-cli's
+/// `features`, e.g. `lu` for the exact policy evaluations bench-peers measures) and returns the
 /// binary's path.
-pub fn build(root: &Path) -> Result<PathBuf> {
-    let args = ["build", "--release", "--locked", "-p", "cas-cli"];
+pub fn build(root: &Path, features: &[&str]) -> Result<PathBuf> {
+    let joined = features.join(",");
+    let mut args = vec!["build", "--release", "--locked", "-p", "cas-cli"];
+    if !features.is_empty() {
+        args.extend(["--features", joined.as_str()]);
+    }
     eprintln!("$ cargo {}", args.join(" "));
     let status = Command::new(cargo())
-        .args(args)
+        .args(&args)
         .current_dir(root)
         .status()
         .context("could not start cargo")?;

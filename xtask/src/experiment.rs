@@ -21,7 +21,7 @@ pub struct Args {
 /// Builds and runs; returns the exit code of `cas experiment`.
 pub fn run(args: Args) -> Result<i32> {
     let root = cas::workspace_root();
-    let cas = cas::build(&root)?;
+    let cas = cas::build(&root, &[])?;
     eprintln!(
         "$ {} experiment {} {}",
         cas.display(),

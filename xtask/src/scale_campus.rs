@@ -19,7 +19,7 @@ pub struct Args {
 
 /// Builds and runs; returns the exit code of `cas dev scale-campus`.
 pub fn run(args: Args) -> Result<i32> {
-    let cas = cas::build(&cas::workspace_root())?;
+    let cas = cas::build(&cas::workspace_root(), &[])?;
     eprintln!(
         "$ {} dev scale-campus {}",
         cas.display(),

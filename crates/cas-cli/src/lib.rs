@@ -74,7 +74,9 @@ struct SolveArgs {
     /// λ (and κ) of the composed CAS: uniform (κ₀) or truth (λᴴ, κᴴ).
     #[arg(long, value_enum, default_value_t = solve_domain::LambdaArg::Uniform)]
     lambda: solve_domain::LambdaArg,
-    /// interval-iteration, value-iteration, gauss-seidel or policy-iteration.
+    /// interval-iteration, value-iteration, gauss-seidel or policy-iteration (whose exact
+    /// sparse-LU evaluations need a `cas` built with `--features lu`; without, it evaluates
+    /// iteratively).
     #[arg(long, default_value = "interval-iteration")]
     method: cas_solver::Method,
     /// The requested absolute precision.

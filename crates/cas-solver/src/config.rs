@@ -229,7 +229,8 @@ pub struct SolverConfig {
     /// one from the model size. The partition depends on this and the model only, never on the
     /// thread count, so results are bit-identical for any number of threads.
     pub gauss_seidel_blocks: usize,
-    /// Policy evaluation uses sparse LU only up to this many (reduced) states.
+    /// Policy evaluation uses sparse LU only up to this many (reduced) states (and only with
+    /// the crate's feature `lu`; without it, never).
     pub lu_max_states: usize,
     /// ... and only while the envelope of the policy matrix in the solver's state order
     /// (Σ_s max_t |s − t|, an upper bound on LU fill without reordering) is at most this.

@@ -18,7 +18,11 @@
 //!   Results are bit-identical for any number of threads.
 //! - **faer is private.** No faer type appears in a public signature (the `cas-tests` test
 //!   `architecture::no_faer_type_in_a_public_signature` scans the sources); faer is only used
-//!   for sparse LU in policy evaluation.
+//!   for sparse LU in policy evaluation, behind the feature `lu` (on by default). Without it,
+//!   policy iteration evaluates every policy iteratively (Gauss–Seidel, as it does above
+//!   [`SolverConfig::lu_max_states`] with it): the values stay certified, but they are not
+//!   bit-identical to an LU-evaluated run. No other method uses it, so a build without it
+//!   (the `cas` binary by default) solves everything else to the same bytes.
 //! - **Layered.** See the README's table: each module imports only from its layer or below.
 
 mod cache;
@@ -26,6 +30,7 @@ mod config;
 mod entry;
 mod envelope;
 mod kernel;
+#[cfg(feature = "lu")]
 mod lu;
 mod methods;
 mod model;

@@ -104,6 +104,7 @@ fn storm_checked_example_is_exact_for_every_method() {
     }
 }
 
+#[cfg(feature = "lu")]
 #[test]
 fn policy_iteration_is_exact_to_rounding_with_lu() {
     let m = SparseSsp::compile(&storm_example()).unwrap();
@@ -1243,4 +1244,18 @@ fn an_instance_interval_iteration_could_not_certify_at_1e_10() {
         }
         assert!(residual(&m, &sol.values) <= 2.0 * sol.precision_bound + 1e-9);
     }
+}
+
+/// Without the `lu` feature, policy iteration evaluates iteratively, and its values are still
+/// within the bound it certifies.
+#[cfg(not(feature = "lu"))]
+#[test]
+fn policy_iteration_without_lu_evaluates_iteratively_and_certifies() {
+    let m = SparseSsp::compile(&storm_example()).unwrap();
+    let sol = solve(&m, &cfg(Method::PolicyIteration, 1e-6)).unwrap();
+    assert_eq!(sol.stats.lu_evaluations, 0);
+    assert!(sol.stats.iterative_evaluations > 0);
+    assert!(sol.precision_bound <= 1e-6, "{}", sol.precision_bound);
+    assert!((sol.values[0] - 10.0 / 3.0).abs() <= sol.precision_bound);
+    assert!((sol.values[1] - 4.0 / 3.0).abs() <= sol.precision_bound);
 }

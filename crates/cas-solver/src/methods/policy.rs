@@ -3,15 +3,18 @@
 use rayon::prelude::*;
 
 use crate::kernel::{self, CHUNK, change};
+#[cfg(feature = "lu")]
 use crate::lu;
 use crate::methods::certify::certify;
 use crate::methods::policy_rows::{PolicyRows, policy_sweep};
+#[cfg(feature = "lu")]
 use crate::methods::proper::improper_states;
 use crate::methods::shared::{Outcome, max_value, min_cost, overflow, q_row};
 use crate::reduction::quotient::Quotient;
 use crate::solution::Stats;
 use crate::{SolveError, SolverConfig};
 
+#[cfg(feature = "lu")]
 /// The envelope Σ_s max_t |s − t| of the policy matrix (diagonal included): an upper bound on
 /// the fill of its LU factors without reordering, cheap to compute.
 fn profile(w: &Quotient, pol: &[u32]) -> usize {
@@ -27,7 +30,7 @@ fn profile(w: &Quotient, pol: &[u32]) -> usize {
         .sum()
 }
 
-/// Evaluates `pol`: exactly by sparse LU when it fits, else by Gauss–Seidel from `start`
+/// Evaluates `pol`: exactly by sparse LU when it fits (feature `lu`), else by Gauss–Seidel from `start`
 /// (which, for a policy greedy for `start`, decreases monotonically) to residual `eta`, over
 /// `rows` (the rows of `pol`, built here if `None`).
 fn evaluate(
@@ -40,6 +43,7 @@ fn evaluate(
     rows: &mut Option<PolicyRows>,
 ) -> Result<(Vec<f64>, bool), SolveError> {
     let n = w.n();
+    #[cfg(feature = "lu")]
     if n <= cfg.lu_max_states && profile(w, pol) <= cfg.lu_max_profile {
         stats.lu_evaluations += 1;
         let v = lu::solve(&w.csr, pol)?;
