@@ -23,7 +23,7 @@
 //!
 //! **PRISM's export** is accepted too: a `.tra` whose first line is `states choices transitions`
 //! instead of `mdp` (the counts are verified, and ids must be below `states`; a fifth field, the
-//! action label, is allowed and ignored), a `.lab` in PRISM's `0="init" 1="goal"` / `state:
+//! action label, is allowed; [`choice_lines`] reads it), a `.lab` in PRISM's `0="init" 1="goal"` / `state:
 //! label-index …` form, and a `.trew` with a header `states choices entries`. Storm itself does
 //! not read the PRISM header (it fails with "Unable to find model hint"); [`write()`] always
 //! writes the Storm form.
@@ -76,6 +76,7 @@
 //! whitespace, ids parsed as digits, numbers with `str::parse::<f64>`; no regex, no allocation
 //! per line.
 
+mod choices;
 mod error;
 mod parse;
 mod write;
@@ -84,6 +85,7 @@ use std::path::Path;
 
 use cas_ssp::{ActionId, Ssp, StateId, Successor};
 
+pub use choices::{ChoiceLine, choice_lines};
 pub use error::{Diagnostic, ExplicitError, MAX_DIAGNOSTICS, Problem};
 pub use write::{WriteSummary, write, write_summary, write_to};
 

@@ -2,7 +2,7 @@
 //! allocation per line. One file per file kind; `lines` is the scanner they share.
 
 mod lab;
-mod lines;
+pub(crate) mod lines;
 mod tra;
 mod trew;
 

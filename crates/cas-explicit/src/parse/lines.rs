@@ -3,14 +3,14 @@
 use crate::error::{Problem, Sink};
 
 /// Iterates over `(1-based line number, line bytes)`, without the `\n`.
-pub(super) struct Lines<'a> {
+pub(crate) struct Lines<'a> {
     data: &'a [u8],
     pos: usize,
     line: usize,
 }
 
 impl<'a> Lines<'a> {
-    pub(super) fn new(data: &'a [u8]) -> Self {
+    pub(crate) fn new(data: &'a [u8]) -> Self {
         Lines {
             data,
             pos: 0,
@@ -23,7 +23,7 @@ impl<'a> Lines<'a> {
     ///
     /// One pass over the bytes: fields are split while looking for the end of the line.
     #[inline]
-    pub(super) fn next_fields<const N: usize>(
+    pub(crate) fn next_fields<const N: usize>(
         &mut self,
         out: &mut [&'a [u8]; N],
     ) -> Option<(usize, &'a [u8], usize)> {
@@ -86,7 +86,7 @@ pub(super) fn is_space(b: u8) -> bool {
 
 /// A decimal `u32` without sign or spaces.
 #[inline]
-pub(super) fn parse_index(tok: &[u8]) -> Option<u32> {
+pub(crate) fn parse_index(tok: &[u8]) -> Option<u32> {
     if tok.is_empty() || tok.len() > 10 {
         return None;
     }
