@@ -72,7 +72,7 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
         "cas-feedback" => &["cas-domain", "cas-autonomy"],
         "cas-compose" => &["cas-domain", "cas-autonomy", "cas-feedback"],
         "cas-campus" | "cas-av" => &["cas-ssp", "cas-domain"],
-        "cas-generic" => &["cas-domain"],
+        "cas-generic" => &["cas-domain", "cas-explicit"],
         "cas-agent" => &[
             "cas-domain",
             "cas-autonomy",

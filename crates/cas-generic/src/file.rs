@@ -32,22 +32,102 @@ impl<'de, V: Deserialize<'de>> Deserialize<'de> for Entries<V> {
     }
 }
 
+/// `domain.ron` as written: the inline fields optional, since a file with a `model` has none
+/// of them (which combination is given is checked, and reported, by the validator).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct DomainFile {
+pub(crate) struct RawDomainFile {
     /// `generic`, if given (the runner picks this loader by it).
     #[serde(default, deserialize_with = "cas_domain::present")]
     pub(crate) kind: Option<String>,
     pub(crate) name: String,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) features: Option<Vec<FeatureFile>>,
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) actions: Option<Vec<String>>,
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) states: Option<Vec<StateFile>>,
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) transitions: Option<Vec<TransitionFile>>,
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) start: Option<Vec<String>>,
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) goal: Option<Vec<String>>,
+    /// The Storm/PRISM explicit files the model is read from, instead of the inline fields.
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) model: Option<ModelFile>,
+    #[serde(default, deserialize_with = "cas_domain::present")]
+    pub(crate) takeover: Option<Vec<TakeoverFile>>,
+}
+
+/// An inline generic domain: every part of the model written out in `domain.ron`.
+pub(crate) struct DomainFile {
+    pub(crate) name: String,
     pub(crate) features: Vec<FeatureFile>,
     pub(crate) actions: Vec<String>,
     pub(crate) states: Vec<StateFile>,
     pub(crate) transitions: Vec<TransitionFile>,
     pub(crate) start: Vec<String>,
     pub(crate) goal: Vec<String>,
-    #[serde(default, deserialize_with = "cas_domain::present")]
-    pub(crate) takeover: Option<Vec<TakeoverFile>>,
+}
+
+/// `model: (…)`: the model as a Storm/PRISM explicit triple plus a features file, each path
+/// relative to the directory of `domain.ron`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ModelFile {
+    pub(crate) tra: String,
+    pub(crate) lab: String,
+    pub(crate) trew: String,
+    pub(crate) features: String,
+    pub(crate) goal_label: String,
+}
+
+/// The features file of a `model`: the action alphabet, the feature schema, and each state of
+/// the explicit model by index, with its name and feature values.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct FeaturesFile {
+    pub(crate) actions: Vec<String>,
+    #[serde(default)]
+    pub(crate) features: Vec<FeatureFile>,
+    pub(crate) states: Vec<IndexedStateFile>,
+}
+
+/// A state of the explicit model: its index in the `.tra`/`.lab` files, name and features.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct IndexedStateFile {
+    pub(crate) index: usize,
+    pub(crate) name: String,
+    #[serde(default)]
+    pub(crate) features: Entries<String>,
+}
+
+/// A declared state, inline or from a features file: what the declaration checks read.
+pub(crate) trait StateDecl {
+    /// The state's name.
+    fn name(&self) -> &str;
+    /// Its feature values, in file order.
+    fn features(&self) -> &Entries<String>;
+}
+
+impl StateDecl for StateFile {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn features(&self) -> &Entries<String> {
+        &self.features
+    }
+}
+
+impl StateDecl for IndexedStateFile {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn features(&self) -> &Entries<String> {
+        &self.features
+    }
 }
 
 #[derive(Deserialize)]

@@ -13,6 +13,18 @@
 //! - τ is data, like T: a first-match list of rules over the same patterns as κ₀ and the
 //!   simulated human, each naming the state the human takes the agent to, or none (the human
 //!   performs the attempted action as the domain does, T(s, a, ·)).
+//! - A `model: (tra, lab, trew, features, goal_label)` instead of the inline fields reads the
+//!   SSP from a Storm/PRISM explicit triple, which `cas-explicit` parses and checks (row sums
+//!   with the solver's tolerance, rewards ≥ 0, the `init` and goal labels), and a features file
+//!   (RON) with each state's index, name and features and the action alphabet. Actions are
+//!   named by the `.tra`'s action labels (PRISM's fifth field), each one declared in the
+//!   alphabet, whose order is the model's action ids: a `.tra` without labels is refused rather
+//!   than named `a0, a1, …` by choice number, since choice 0 is a different action in each state
+//!   and κ₀, the feedback model and the simulated human name actions. The `.trew` is required:
+//!   costs are part of the model (cas-explicit's cost 1 per choice without one would silently
+//!   make every domain a shortest-path problem).
+
+use std::path::Path;
 
 mod file;
 mod outline;
@@ -64,11 +76,17 @@ pub mod bundled {
     }
 }
 
-/// Why a generic domain could not be loaded: every problem of `domain.ron`, located.
+/// How [`Generic::from_sources_with`] reads the files a `model` names: the path (relative
+/// paths joined to the directory of `domain.ron`) to the file's bytes.
+pub type ReadFile<'a> = &'a mut dyn FnMut(&Path) -> std::io::Result<Vec<u8>>;
+
+/// Why a generic domain could not be loaded: every problem of `domain.ron` (and of the files
+/// its `model` names), located.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{}", .problems.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
 pub struct GenericError {
-    /// The problems in file order (at least one).
+    /// The problems in file order (at least one): `domain.ron`'s, then the features file's,
+    /// then the explicit files'.
     pub problems: Vec<FileError>,
 }
 
@@ -98,8 +116,28 @@ impl Generic {
     /// negative, not finite or too large, an empty start or goal set, a start that is a goal,
     /// a non-goal state without transitions, a goal not reachable, a takeover rule naming
     /// what the domain does not have.
+    ///
+    /// A `domain.ron` with a `model` reads the files it names from the file system, relative
+    /// to the directory `src` is named in (its [`SourceFile::name`] is taken for its path);
+    /// [`Generic::from_sources_with`] reads them some other way.
     pub fn from_sources(src: &SourceFile) -> Result<Generic, GenericError> {
-        validate::load(src).map_err(|problems| GenericError { problems })
+        Generic::from_sources_with(src, &mut |path| std::fs::read(path))
+    }
+
+    /// Loads `domain.ron` as [`Generic::from_sources`] does, reading the files a `model` names
+    /// with `read` (given each path joined to the directory of `src`'s name).
+    ///
+    /// # Errors
+    /// As [`Generic::from_sources`]; besides, for a `model`: a file `read` cannot give (at the
+    /// `model` field naming it), every problem of the `.tra`, `.lab`, `.trew` and features
+    /// files at their lines, and what is wrong between them (a state without an entry in the
+    /// features file or an index the model does not have, a choice without an action label
+    /// or with an undeclared one, a goal not reachable).
+    pub fn from_sources_with(
+        src: &SourceFile,
+        read: ReadFile<'_>,
+    ) -> Result<Generic, GenericError> {
+        validate::load(src, read).map_err(|problems| GenericError { problems })
     }
 
     /// The bundled toy five-state domain ([`bundled`]).

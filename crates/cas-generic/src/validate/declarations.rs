@@ -3,19 +3,19 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use super::report::{Report, known, start};
-use crate::file::DomainFile;
+use crate::file::{DomainFile, FeatureFile, StateDecl};
 use crate::outline::Node;
 
 /// Features: names and values unique, every feature with a value. Returns each feature's
 /// index by name.
 pub(super) fn features<'f>(
-    file: &'f DomainFile,
+    list: &'f [FeatureFile],
     top: &Node,
     r: &mut Report<'_>,
 ) -> BTreeMap<&'f str, usize> {
     let features_node = top.field("features");
     let mut feature_index: BTreeMap<&str, usize> = BTreeMap::new();
-    for (k, f) in file.features.iter().enumerate() {
+    for (k, f) in list.iter().enumerate() {
         let entry = features_node.and_then(|n| n.element(k));
         let here = start(entry, top.field_start("features"));
         let field = |name: &str| entry.map_or(here, |e| e.field_start(name));
@@ -68,19 +68,19 @@ pub(super) fn features<'f>(
 
 /// Actions: at least one, names unique. Returns each action's index by name.
 pub(super) fn actions<'f>(
-    file: &'f DomainFile,
+    list: &'f [String],
     top: &Node,
     r: &mut Report<'_>,
 ) -> BTreeMap<&'f str, usize> {
     let actions_node = top.field("actions");
-    if file.actions.is_empty() {
+    if list.is_empty() {
         r.at(
             top.field_start("actions"),
             "actions: the domain needs at least one action".into(),
         );
     }
     let mut action_index: BTreeMap<&str, usize> = BTreeMap::new();
-    for (k, a) in file.actions.iter().enumerate() {
+    for (k, a) in list.iter().enumerate() {
         let here = start(
             actions_node.and_then(|n| n.element(k)),
             top.field_start("actions"),
@@ -101,42 +101,43 @@ pub(super) fn actions<'f>(
 
 /// States: names unique, a declared value for every declared feature. Returns each state's
 /// index by name.
-pub(super) fn states<'f>(
-    file: &'f DomainFile,
+pub(super) fn states<'f, S: StateDecl>(
+    list: &'f [S],
+    features: &[FeatureFile],
     top: &Node,
     r: &mut Report<'_>,
     feature_index: &BTreeMap<&str, usize>,
 ) -> BTreeMap<&'f str, usize> {
     let states_node = top.field("states");
-    if file.states.is_empty() {
+    if list.is_empty() {
         r.at(
             top.field_start("states"),
             "states: the domain needs at least one state".into(),
         );
     }
     let mut state_index: BTreeMap<&str, usize> = BTreeMap::new();
-    for (k, s) in file.states.iter().enumerate() {
+    for (k, s) in list.iter().enumerate() {
         let entry = states_node.and_then(|n| n.element(k));
         let here = start(entry, top.field_start("states"));
         let field = |name: &str| entry.map_or(here, |e| e.field_start(name));
-        if s.name.is_empty() {
+        if s.name().is_empty() {
             r.at(
                 field("name"),
                 format!("states[{k}].name: must not be empty"),
             );
-        } else if let Some(&first) = state_index.get(s.name.as_str()) {
+        } else if let Some(&first) = state_index.get(s.name()) {
             r.at(
                 field("name"),
                 format!(
                     "states[{k}].name: state `{}` is declared twice (first as states[{first}])",
-                    s.name
+                    s.name()
                 ),
             );
         } else {
-            state_index.insert(&s.name, k);
+            state_index.insert(s.name(), k);
         }
         let map = entry.and_then(|e| e.field("features"));
-        for (j, (feature, value)) in s.features.0.iter().enumerate() {
+        for (j, (feature, value)) in s.features().0.iter().enumerate() {
             let entry_at = map.and_then(|m| m.entry(j));
             let key_at = entry_at.map_or(field("features"), |(key, _)| key.start);
             let value_at = entry_at.map_or(key_at, |(_, v)| v.start);
@@ -145,34 +146,35 @@ pub(super) fn states<'f>(
                     key_at,
                     format!(
                         "states[{k}].features: state `{}`: unknown feature `{feature}` (declared: {})",
-                        s.name,
-                        known(file.features.iter().map(|f| f.name.as_str()))
+                        s.name(),
+                        known(features.iter().map(|f| f.name.as_str()))
                     ),
                 ),
                 // A feature without values is reported once, at its declaration.
                 Some(&f)
-                    if !file.features[f].values.is_empty()
-                        && !file.features[f].values.contains(value) =>
+                    if !features[f].values.is_empty()
+                        && !features[f].values.contains(value) =>
                 {
                     r.at(
                     value_at,
                     format!(
                         "states[{k}].features: state `{}`: feature `{feature}` has no value `{value}` (declared: {})",
-                        s.name,
-                        known(file.features[f].values.iter().map(String::as_str))
+                        s.name(),
+                        known(features[f].values.iter().map(String::as_str))
                     ),
                     );
                 }
                 Some(_) => {}
             }
         }
-        for f in &file.features {
-            if !f.values.is_empty() && !s.features.0.iter().any(|(name, _)| *name == f.name) {
+        for f in features {
+            if !f.values.is_empty() && !s.features().0.iter().any(|(name, _)| *name == f.name) {
                 r.at(
                     field("name"),
                     format!(
                         "states[{k}].features: state `{}` gives no value for feature `{}`",
-                        s.name, f.name
+                        s.name(),
+                        f.name
                     ),
                 );
             }

@@ -2,12 +2,28 @@
 
 use std::collections::BTreeMap;
 
-use cas_domain::{DomainBuilder, DomainModel, FeatureSchema, Pattern, PatternError, StateId};
+use cas_domain::{
+    DomainBuilder, DomainError, DomainModel, FeatureSchema, Pattern, PatternError, StateId,
+};
 
 use super::report::{Report, known, start};
 use crate::TakeoverRule;
-use crate::file::{DomainFile, TakeoverFile};
+use crate::file::{DomainFile, FeatureFile, TakeoverFile};
 use crate::outline::Node;
+
+/// The feature schema the declarations give, hidden features marked.
+pub(super) fn schema(features: &[FeatureFile]) -> Result<FeatureSchema, DomainError> {
+    FeatureSchema::new(features.iter().map(|f| (f.name.clone(), f.values.clone()))).and_then(
+        |schema| {
+            schema.with_hidden(
+                features
+                    .iter()
+                    .filter(|f| f.hidden)
+                    .map(|f| f.name.as_str()),
+            )
+        },
+    )
+}
 
 /// The model with its start and goal states; `None` (the problems in `r`) if the builder
 /// refuses what the checks let through.
@@ -17,19 +33,7 @@ pub(super) fn model(
     r: &mut Report<'_>,
     state_index: &BTreeMap<&str, usize>,
 ) -> Option<(DomainModel, Vec<StateId>, Vec<StateId>)> {
-    let schema = FeatureSchema::new(
-        file.features
-            .iter()
-            .map(|f| (f.name.clone(), f.values.clone())),
-    )
-    .and_then(|schema| {
-        schema.with_hidden(
-            file.features
-                .iter()
-                .filter(|f| f.hidden)
-                .map(|f| f.name.as_str()),
-        )
-    });
+    let schema = schema(&file.features);
     let unexpected = |r: &mut Report<'_>, e: String| {
         r.at(top.start, format!("the model could not be built: {e}"));
     };
@@ -84,12 +88,12 @@ pub(super) fn model(
 
 /// The takeover rules compiled against `model` (`None` without the field); problems into `r`.
 pub(super) fn takeover(
-    file: &DomainFile,
+    rules: Option<&[TakeoverFile]>,
     top: &Node,
     r: &mut Report<'_>,
     model: &DomainModel,
 ) -> Option<Vec<TakeoverRule>> {
-    file.takeover.as_ref().map(|rules| {
+    rules.map(|rules| {
         let node = top.field("takeover");
         rules
             .iter()

@@ -51,7 +51,11 @@ pub(super) fn check(
 }
 
 /// Every state reachable from `from` along `edges`.
-fn search(n: usize, from: impl IntoIterator<Item = usize>, edges: &[Vec<usize>]) -> Vec<bool> {
+pub(super) fn search(
+    n: usize,
+    from: impl IntoIterator<Item = usize>,
+    edges: &[Vec<usize>],
+) -> Vec<bool> {
     let mut seen = vec![false; n];
     let mut queue: VecDeque<usize> = VecDeque::new();
     for s in from {
