@@ -119,7 +119,7 @@ fn example_at_d() -> Files {
 
 #[test]
 fn each_malformed_domain_file_names_its_line_and_field() {
-    let cases: [Case; 8] = [
+    let cases: [Case; 10] = [
         (
             &|f| replace(&mut f.domain, "    model:", "    states: [],\n    model:"),
             "d/domain.ron:4:5: states: not allowed beside `model`: the model's files give the states, actions, transitions, start and goals, its features file the features (remove `states`, or `model` and write the domain out inline)",
@@ -135,6 +135,14 @@ fn each_malformed_domain_file_names_its_line_and_field() {
         (
             &|f| replace(&mut f.domain, "\"m.trew\"", "\"gone.trew\""),
             "d/domain.ron:7:9: model.trew: cannot read `d/gone.trew`: no such file",
+        ),
+        (
+            &|f| replace(&mut f.domain, "\"m.lab\"", "\"../m.lab\""),
+            "d/domain.ron:6:9: model.lab: `../m.lab` is not a path inside the domain's directory (give it relative to the directory of domain.ron, without `..`)",
+        ),
+        (
+            &|f| replace(&mut f.domain, "\"m.lab\"", "\"/dev/zero\""),
+            "d/domain.ron:6:9: model.lab: `/dev/zero` is not a path inside the domain's directory (give it relative to the directory of domain.ron, without `..`)",
         ),
         (
             &|f| replace(&mut f.domain, "goal_label: \"goal\"", "goal_label: \"\""),

@@ -3,6 +3,7 @@
 //! features and declares the action alphabet the `.tra`'s action labels come from.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Component, Path};
 
 use cas_domain::{
     ActionId, DomainBuilder, DomainModel, FileError, SourceFile, Ssp, StateId, cost_too_large,
@@ -32,7 +33,24 @@ pub(super) fn load(
     let dir = directory(src);
     // Every file is read before any is checked, so one run reports every unreadable file.
     let mut bytes = |r: &mut Report<'_>, field: &str, rel: &str| {
-        let path = dir.join(rel);
+        // A domain directory is self-contained (copied as a unit, as `cas new` copies one), and
+        // a fuzzed or foreign file cannot make the loader read `/dev/zero`.
+        let relative = Path::new(rel);
+        if rel.is_empty()
+            || relative.is_absolute()
+            || relative
+                .components()
+                .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir))
+        {
+            r.at(
+                field_at(field),
+                format!(
+                    "model.{field}: `{rel}` is not a path inside the domain's directory (give it relative to the directory of domain.ron, without `..`)"
+                ),
+            );
+            return None;
+        }
+        let path = dir.join(relative);
         match read(&path) {
             Ok(b) => Some((path.display().to_string(), b)),
             Err(e) => {
