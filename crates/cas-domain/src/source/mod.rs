@@ -133,6 +133,17 @@ impl SourceFile {
         }
     }
 
+    /// An error at byte offset `at` of the text (past the end: at the end; inside a character:
+    /// at that character), for a loader that knows where a problem is written (from an outline
+    /// of the file, as `cas-generic`'s) instead of a token to search for.
+    pub fn error_at_offset(&self, at: usize, message: impl Into<String>) -> FileError {
+        let mut at = at.min(self.text.len());
+        while !self.text.is_char_boundary(at) {
+            at -= 1;
+        }
+        self.error_at_pos(Some(self.position(at)), message)
+    }
+
     /// An error about the file's value as a whole, located at its first character of code
     /// (after leading blanks and comments; line 1, column 1 for a file without code).
     pub fn error_at_start(&self, message: impl Into<String>) -> FileError {
@@ -356,6 +367,18 @@ mod tests {
         let f = SourceFile::new("c.ron", "(x: r#\"a//\"#, y: \"\\t\")");
         assert_eq!(f.locate("\"\t\"", 0), Some((1, 18)));
         assert_eq!(f.error_at("\"zz\"", 0, "m").to_string(), "c.ron:?: m");
+    }
+
+    #[test]
+    fn errors_at_a_byte_offset_count_lines_and_characters() {
+        let f = SourceFile::new("o.ron", "(\n  é: 1,\n  x: 2)\n");
+        assert_eq!(f.error_at_offset(0, "m").to_string(), "o.ron:1:1: m");
+        // `x` is at byte 13: line 3, after two blanks.
+        assert_eq!(f.error_at_offset(13, "m").to_string(), "o.ron:3:3: m");
+        // Inside `é` (bytes 4 and 5): at `é`, the third character of line 2.
+        assert_eq!(f.error_at_offset(5, "m").to_string(), "o.ron:2:3: m");
+        // Past the end: at the end, the empty line after the last line break.
+        assert_eq!(f.error_at_offset(99, "m").to_string(), "o.ron:4:1: m");
     }
 
     #[test]

@@ -14,7 +14,7 @@ use cas_domain::{FileError, SourceFile, in_file_order};
 use crate::file::{DomainFile, RawDomainFile};
 use crate::outline::{Node, outline};
 use crate::{Generic, KIND, ReadFile};
-use report::{Lines, Report, start};
+use report::{Report, start};
 
 /// The inline fields, in the order `domain.ron` writes them; `features` may be left out.
 const INLINE: [&str; 5] = ["actions", "states", "transitions", "start", "goal"];
@@ -25,11 +25,7 @@ pub(crate) fn load(src: &SourceFile, read: ReadFile<'_>) -> Result<Generic, Vec<
         start: 0,
         kind: crate::outline::Kind::Scalar,
     });
-    let mut r = Report {
-        src,
-        lines: Lines::new(src.text()),
-        errors: Vec::new(),
-    };
+    let mut r = Report::new(src);
 
     if let Some(kind) = &raw.kind
         && kind != KIND

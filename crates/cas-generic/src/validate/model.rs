@@ -128,7 +128,7 @@ fn takeover_rule(
         when: rule.when.clone(),
         actions: rule.actions.clone(),
     };
-    let text = r.lines.text;
+    let text = r.src.text();
     // The node among `nodes` whose text is the quoted `name`.
     let quoted = |nodes: Vec<&Node>, name: &str| {
         let needle = format!("\"{name}\"");

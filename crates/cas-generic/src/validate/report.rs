@@ -1,42 +1,27 @@
-//! The validator's report: problems at byte offsets, turned into lines and columns.
+//! The validator's report: problems at byte offsets, located by `SourceFile`.
 
 use cas_domain::{FileError, SourceFile};
 
 use crate::outline::Node;
 
-/// Byte offsets to (line, column), columns counted in characters as ron counts them.
-pub(super) struct Lines<'a> {
-    pub(super) text: &'a str,
-    starts: Vec<usize>,
-}
-
-impl<'a> Lines<'a> {
-    pub(super) fn new(text: &'a str) -> Lines<'a> {
-        let starts = std::iter::once(0)
-            .chain(text.match_indices('\n').map(|(k, _)| k + 1))
-            .collect();
-        Lines { text, starts }
-    }
-
-    pub(super) fn pos(&self, at: usize) -> (usize, usize) {
-        let line = self.starts.partition_point(|&s| s <= at);
-        let start = self.starts[line - 1];
-        let at = at.min(self.text.len());
-        (line, self.text[start..at].chars().count() + 1)
-    }
-}
-
 /// Collects the problems of one file, each at a byte offset.
 pub(super) struct Report<'a> {
     pub(super) src: &'a SourceFile,
-    pub(super) lines: Lines<'a>,
     pub(super) errors: Vec<FileError>,
 }
 
-impl Report<'_> {
+impl<'a> Report<'a> {
+    /// A report on `src`, empty.
+    pub(super) fn new(src: &'a SourceFile) -> Report<'a> {
+        Report {
+            src,
+            errors: Vec::new(),
+        }
+    }
+
+    /// A problem written at byte `offset` of the file (`file:line:col`, as `SourceFile` counts).
     pub(super) fn at(&mut self, offset: usize, message: String) {
-        let pos = self.lines.pos(offset);
-        self.errors.push(self.src.error_at_pos(Some(pos), message));
+        self.errors.push(self.src.error_at_offset(offset, message));
     }
 }
 

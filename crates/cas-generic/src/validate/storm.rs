@@ -11,7 +11,7 @@ use cas_domain::{
 };
 use cas_explicit::{ChoiceLine, ExplicitError, ExplicitMdp, FileNames, choice_lines};
 
-use super::report::{Lines, Report, known, start};
+use super::report::{Report, known, start};
 use super::{declarations, directory, model, reach};
 use crate::ReadFile;
 use crate::file::{FeaturesFile, ModelFile, RawDomainFile};
@@ -107,11 +107,7 @@ pub(super) fn load(
             return Err(errors);
         }
     };
-    let mut fr = Report {
-        src: &feature_src,
-        lines: Lines::new(feature_src.text()),
-        errors: Vec::new(),
-    };
+    let mut fr = Report::new(&feature_src);
     let states = state_order(&declared, &mdp, &mut fr, &names.tra);
     let rows = rows(&declared.file, &mdp, &tra.1, &trew.1, &names);
     let (states, rows) = match (states, rows) {
@@ -212,11 +208,7 @@ fn declare(src: &SourceFile) -> Result<Declared, Vec<FileError>> {
         start: 0,
         kind: Kind::Scalar,
     });
-    let mut r = Report {
-        src,
-        lines: Lines::new(src.text()),
-        errors: Vec::new(),
-    };
+    let mut r = Report::new(src);
     let feature_index = declarations::features(&file.features, &top, &mut r);
     declarations::actions(&file.actions, &top, &mut r);
     declarations::states(&file.states, &file.features, &top, &mut r, &feature_index);
