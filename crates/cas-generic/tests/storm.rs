@@ -333,3 +333,37 @@ fn a_storm_form_tra_without_labels_is_refused_at_each_choice() {
     assert_eq!(errors.len(), 4, "{errors:#?}");
     assert!(errors[0].starts_with("d/m.tra:2: state 0 choice 0 has no action label"));
 }
+
+#[test]
+fn the_example_with_any_line_of_any_file_dropped_is_an_error_never_a_panic() {
+    let whole = example_at_d();
+    type Field = fn(&mut Files) -> &mut String;
+    let fields: [Field; 5] = [
+        |f| &mut f.domain,
+        |f| &mut f.tra,
+        |f| &mut f.lab,
+        |f| &mut f.trew,
+        |f| &mut f.features,
+    ];
+    let mut errors = 0;
+    for field in fields {
+        let text = field(&mut whole.clone()).clone();
+        let lines: Vec<&str> = text.lines().collect();
+        for k in 0..lines.len() {
+            let mut f = whole.clone();
+            *field(&mut f) = [&lines[..k], &lines[k + 1..]].concat().join("\n");
+            if let Err(problems) = load(&f) {
+                assert!(!problems.is_empty());
+                assert!(
+                    problems.iter().all(|p| p.starts_with("d/")),
+                    "{problems:#?}"
+                );
+                errors += 1;
+            }
+        }
+    }
+    assert!(
+        errors > 20,
+        "only {errors} of the dropped lines were errors"
+    );
+}
