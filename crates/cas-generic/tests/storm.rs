@@ -367,3 +367,32 @@ fn the_example_with_any_line_of_any_file_dropped_is_an_error_never_a_panic() {
         "only {errors} of the dropped lines were errors"
     );
 }
+
+#[test]
+fn a_start_from_which_no_goal_can_be_reached_is_an_error_at_the_goal_label() {
+    let p = problem(|f| {
+        replace(&mut f.tra, "0 0 1 0.9 move\n0 0 0 0.1 move", "0 0 0 1 move");
+        replace(&mut f.trew, "0 0 1 1\n0 0 0 1", "0 0 0 1");
+        replace(&mut f.tra, "5 6 10", "5 6 9");
+        replace(&mut f.trew, "5 6 10", "5 6 9");
+    });
+    assert_eq!(
+        p,
+        "d/domain.ron:9:9: model.goal_label: no state labelled `goal` can be reached from the start `dock`"
+    );
+}
+
+#[test]
+fn more_explicit_problems_than_reported_are_counted() {
+    let mut f = files();
+    f.tra.push_str(&"x y z 1 move\n".repeat(50));
+    let errors = load(&f).unwrap_err();
+    assert_eq!(errors.len(), 101, "{errors:#?}");
+    assert!(errors[0].starts_with("d/m.tra:12: "), "{}", errors[0]);
+    assert!(
+        errors[100].starts_with("d/m.tra:?: … and ")
+            && errors[100].ends_with(" more problems in the explicit files"),
+        "{}",
+        errors[100]
+    );
+}

@@ -439,6 +439,7 @@ fn explicit_errors(e: &ExplicitError, tra: &str) -> Vec<FileError> {
             message: format!("… and {omitted} more problems in the explicit files"),
         }),
         ExplicitError::Invalid { .. } => {}
+        // Parsing reads no file, so no I/O error; `ExplicitError` may grow (non-exhaustive).
         other => out.push(FileError {
             file: tra.to_string(),
             line: 0,
