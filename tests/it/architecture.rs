@@ -1,145 +1,63 @@
-//! Architecture invariants of docs/ARCHITECTURE.md, checked on the manifests and sources.
+//! Architecture invariants of docs/ARCHITECTURE.md, checked on cargo's view of the workspace
+//! (`cargo metadata`) and on the sources.
 
-use std::collections::BTreeMap;
 use std::fs;
-use std::path::{Path, PathBuf};
 
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("tests/ sits in the workspace root")
-        .to_path_buf()
-}
+use crate::workspace;
 
-/// The names in a manifest's `[dependencies]` table (not dev- or build-dependencies).
-fn normal_dependencies(manifest: &str) -> Vec<String> {
-    let mut deps = Vec::new();
-    let mut in_deps = false;
-    for line in manifest.lines() {
-        let line = line.trim();
-        if line.starts_with('[') {
-            in_deps = line == "[dependencies]";
-            continue;
-        }
-        if in_deps && !line.is_empty() && !line.starts_with('#') {
-            let name = line.split(['=', '.', ' ']).next().unwrap_or("").trim();
-            if !name.is_empty() {
-                deps.push(name.to_string());
-            }
-        }
-    }
-    deps
-}
+/// The allowed internal edges, one line per workspace member: the code map of
+/// docs/ARCHITECTURE.md. A member may depend on the members on its line (`*`: on any); a member
+/// missing here fails the test.
+#[rustfmt::skip]
+const LAYERING: &[(&str, &[&str])] = &[
+    ("cas-ssp", &[]),
+    ("cas-solver", &["cas-ssp"]),
+    ("cas-explicit", &["cas-ssp"]),
+    ("cas-domain", &["cas-ssp"]),
+    // Through cas-domain's re-exports of cas-ssp's vocabulary.
+    ("cas-autonomy", &["cas-domain"]),
+    ("cas-feedback", &["cas-domain", "cas-autonomy"]),
+    ("cas-compose", &["cas-domain", "cas-autonomy", "cas-feedback"]),
+    ("cas-campus", &["cas-ssp", "cas-domain"]),
+    ("cas-av", &["cas-ssp", "cas-domain"]),
+    ("cas-generic", &["cas-domain"]),
+    ("cas-agent", &["cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-solver"]),
+    // The façade: every layer up to the agent re-exported, and the CAS builder; not the
+    // experiments or the command line, so that it stays light.
+    ("cas", &["cas-ssp", "cas-solver", "cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-agent"]),
+    ("cas-report", &[]),
+    ("cas-experiment", &["cas-ssp", "cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-solver", "cas-campus", "cas-av", "cas-generic", "cas-agent", "cas-report"]),
+    // The operator's UI sits at the level of the experiments: it loads domains and specs
+    // through them and drives the agent.
+    ("cas-operator", &["cas-domain", "cas-autonomy", "cas-feedback", "cas-solver", "cas-agent", "cas-experiment"]),
+    ("cas-cli", &["*"]),
+    // Automation: it builds and runs the `cas` binary and links none of the crates, so
+    // `cargo xtask` compiles in seconds.
+    ("xtask", &[]),
+    // The example downstream crate: its own kind against the public API of the domain and
+    // experiment layers, run through cas-cli's library (docs/own-kind.md).
+    ("cas-example-downstream", &["cas-domain", "cas-experiment", "cas-cli"]),
+    // Tests only: every crate is a dev-dependency.
+    ("cas-tests", &[]),
+];
 
-/// The example crates outside crates/: (directory, package name).
-const EXAMPLES: [(&str, &str); 1] = [("examples/downstream-kind", "cas-example-downstream")];
-
-/// Every crate under crates/, xtask and the example crates, with its normal dependencies.
-fn crates() -> BTreeMap<String, Vec<String>> {
-    let mut out = BTreeMap::new();
-    let dirs = fs::read_dir(workspace_root().join("crates"))
-        .unwrap()
-        .map(|e| {
-            let dir = e.unwrap().path();
-            let name = dir.file_name().unwrap().to_string_lossy().into_owned();
-            (dir, name)
-        })
-        .chain([(workspace_root().join("xtask"), "xtask".to_string())])
-        .chain(
-            EXAMPLES
-                .iter()
-                .map(|(dir, name)| (workspace_root().join(dir), name.to_string())),
-        );
-    for (dir, name) in dirs {
-        let manifest = fs::read_to_string(dir.join("Cargo.toml")).unwrap();
-        assert!(
-            manifest.contains(&format!("name = \"{name}\"")),
-            "{} is not the package {name}",
-            dir.display()
-        );
-        out.insert(name, normal_dependencies(&manifest));
-    }
-    out
-}
-
-/// The allowed internal edges: the code map of docs/ARCHITECTURE.md.
+/// The members `krate` may depend on (`None`: not in [`LAYERING`]).
 fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
-    Some(match krate {
-        "cas-ssp" => &[],
-        "cas-solver" | "cas-explicit" | "cas-domain" => &["cas-ssp"],
-        // Through cas-domain's re-exports of cas-ssp's vocabulary.
-        "cas-autonomy" => &["cas-domain"],
-        "cas-feedback" => &["cas-domain", "cas-autonomy"],
-        "cas-compose" => &["cas-domain", "cas-autonomy", "cas-feedback"],
-        "cas-campus" | "cas-av" => &["cas-ssp", "cas-domain"],
-        "cas-generic" => &["cas-domain"],
-        "cas-agent" => &[
-            "cas-domain",
-            "cas-autonomy",
-            "cas-feedback",
-            "cas-compose",
-            "cas-solver",
-        ],
-        // The façade: every layer up to the agent re-exported, and the CAS builder; not the
-        // experiments or the command line, so that it stays light.
-        "cas" => &[
-            "cas-ssp",
-            "cas-solver",
-            "cas-domain",
-            "cas-autonomy",
-            "cas-feedback",
-            "cas-compose",
-            "cas-agent",
-        ],
-        "cas-report" => &[],
-        "cas-experiment" => &[
-            "cas-ssp",
-            "cas-domain",
-            "cas-autonomy",
-            "cas-feedback",
-            "cas-compose",
-            "cas-solver",
-            "cas-campus",
-            "cas-av",
-            "cas-generic",
-            "cas-agent",
-            "cas-report",
-        ],
-        // The operator's UI sits at the level of the experiments: it loads domains and
-        // specs through them and drives the agent.
-        "cas-operator" => &[
-            "cas-domain",
-            "cas-autonomy",
-            "cas-feedback",
-            "cas-solver",
-            "cas-agent",
-            "cas-experiment",
-        ],
-        // Automation: it builds and runs the `cas` binary and links none of the crates, so
-        // `cargo xtask` compiles in seconds.
-        "xtask" => &[],
-        // The example downstream crate: its own kind against the public API of the domain
-        // and experiment layers, run through cas-cli's library (docs/own-kind.md).
-        "cas-example-downstream" => &["cas-domain", "cas-experiment", "cas-cli"],
-        "cas-cli" => return None,
-        _ => return None,
-    })
+    LAYERING
+        .iter()
+        .find(|(name, _)| *name == krate)
+        .map(|(_, allowed)| *allowed)
 }
 
 #[test]
 fn internal_edges_follow_the_layering() {
-    let all = crates();
+    let all = workspace::normal_dependencies();
     let mut violations = Vec::new();
     for (krate, deps) in &all {
-        let Some(allowed) = allowed_internal(krate) else {
-            assert!(
-                krate == "cas-cli",
-                "crate `{krate}` is missing from the layering allow-list"
-            );
-            continue;
-        };
+        let allowed = allowed_internal(krate)
+            .unwrap_or_else(|| panic!("crate `{krate}` is missing from the layering allow-list"));
         for dep in deps.iter().filter(|d| all.contains_key(*d)) {
-            if !allowed.contains(&dep.as_str()) {
+            if !allowed.contains(dep) && allowed != ["*"] {
                 violations.push(format!("{krate} -> {dep}"));
             }
         }
@@ -151,8 +69,20 @@ fn internal_edges_follow_the_layering() {
 }
 
 #[test]
+fn every_allow_listed_crate_is_a_member() {
+    let all = workspace::normal_dependencies();
+    let stale: Vec<&str> = LAYERING
+        .iter()
+        .map(|(name, _)| *name)
+        .filter(|name| !all.contains_key(name))
+        .collect();
+    assert!(stale.is_empty(), "not workspace members: {stale:?}");
+}
+
+/// Checked on everything a model crate compiles with, not only on what it declares: a
+/// dependency that pulls rand in would defeat the point as surely as rand itself.
+#[test]
 fn model_crates_depend_on_no_numerics_or_randomness() {
-    let all = crates();
     for krate in [
         "cas-ssp",
         "cas-domain",
@@ -163,10 +93,10 @@ fn model_crates_depend_on_no_numerics_or_randomness() {
         "cas-av",
         "cas-generic",
     ] {
-        let deps = &all[krate];
+        let closure = workspace::normal_closure(krate);
         for forbidden in ["faer", "rayon", "rand", "rand_distr", "rand_chacha"] {
             assert!(
-                !deps.iter().any(|d| d == forbidden),
+                !closure.contains(forbidden),
                 "{krate} depends on {forbidden}"
             );
         }
@@ -176,7 +106,7 @@ fn model_crates_depend_on_no_numerics_or_randomness() {
 #[test]
 fn no_faer_type_in_a_public_signature() {
     let mut offenders = Vec::new();
-    let src = workspace_root().join("crates/cas-solver/src");
+    let src = workspace::root().join("crates/cas-solver/src");
     let mut stack = vec![src];
     while let Some(dir) = stack.pop() {
         for entry in fs::read_dir(&dir).unwrap() {
@@ -204,9 +134,14 @@ fn no_faer_type_in_a_public_signature() {
 }
 
 #[test]
-fn the_manifest_parser_sees_dependencies() {
-    let deps = normal_dependencies(
-        "[package]\nname = \"x\"\n[dependencies]\na.workspace = true\nb = { workspace = true }\n# c\n[dev-dependencies]\nd = \"1\"\n",
-    );
-    assert_eq!(deps, vec!["a", "b"]);
+fn the_graph_holds_normal_dependencies_only_and_their_closure() {
+    let all = workspace::normal_dependencies();
+    // cas-feedback declares cas-autonomy normally and proptest for its tests only.
+    assert!(all["cas-feedback"].contains(&"cas-autonomy"));
+    assert!(!all["cas-feedback"].contains(&"proptest"));
+    // cas-agent reaches cas-ssp only through cas-domain, and rand directly.
+    assert!(!all["cas-agent"].contains(&"cas-ssp"));
+    let closure = workspace::normal_closure("cas-agent");
+    assert!(closure.contains("cas-ssp") && closure.contains("rand"));
+    assert!(!closure.contains("proptest"));
 }

@@ -2,34 +2,14 @@
 //! member's library or binary sources (test modules excluded: a `tests.rs` file, an inline
 //! `#[cfg(test)] mod … {` to the end of its file), a dev-dependency by any of its Rust files or
 //! its README (the crate docs' doctests). Cargo's own view of the manifests (`cargo metadata`)
-//! gives the dependencies and their crate names.
+//! gives the dependencies and their crate names
+//! ([`crate::workspace`], shared with the architecture checks).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::Value;
 
-fn metadata() -> Value {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let out = Command::new(cargo)
-        .args([
-            "metadata",
-            "--format-version",
-            "1",
-            "--no-deps",
-            "--offline",
-        ])
-        .current_dir(root)
-        .output()
-        .expect("cargo metadata runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+use crate::workspace;
 
 /// `text` without its inline test module: from a `#[cfg(test)]` line followed by `mod … {` on.
 fn without_test_module(text: &str) -> &str {
@@ -99,9 +79,8 @@ fn uses(text: &str, name: &str) -> bool {
 
 /// The unused declared dependencies of every member, as `member -> dep (kind)`.
 fn unused() -> Vec<String> {
-    let meta = metadata();
     let mut unused = Vec::new();
-    for package in meta["packages"].as_array().unwrap() {
+    for package in workspace::members() {
         let manifest = Path::new(package["manifest_path"].as_str().unwrap());
         let dir = manifest.parent().unwrap();
         // The library's and binaries' sources: the directories of their roots.

@@ -9,3 +9,4 @@ mod mutations;
 mod ron_files;
 mod solver;
 mod solver_layers;
+mod workspace;
