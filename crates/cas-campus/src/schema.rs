@@ -1,9 +1,7 @@
 //! The serde schema of `domain.ron`: what the file says, before any check of what it means.
 
-use std::fmt;
-
+use cas_domain::Entries;
 use serde::Deserialize;
-use serde::de::{self, MapAccess, Visitor};
 
 /// The whole of `domain.ron`.
 #[derive(Debug, Deserialize)]
@@ -41,28 +39,7 @@ pub(crate) enum Symbol {
 
 /// The legend, in file order (a symbol defined twice is refused by `SourceFile::parse`, as every
 /// map key given twice is).
-#[derive(Debug)]
-pub(crate) struct Legend(pub(crate) Vec<(String, Symbol)>);
-
-impl<'de> Deserialize<'de> for Legend {
-    fn deserialize<D: de::Deserializer<'de>>(deserializer: D) -> Result<Legend, D::Error> {
-        struct LegendVisitor;
-        impl<'de> Visitor<'de> for LegendVisitor {
-            type Value = Legend;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a map from map symbols to cell kinds")
-            }
-            fn visit_map<M: MapAccess<'de>>(self, mut map: M) -> Result<Legend, M::Error> {
-                let mut entries: Vec<(String, Symbol)> = Vec::new();
-                while let Some(entry) = map.next_entry::<String, Symbol>()? {
-                    entries.push(entry);
-                }
-                Ok(Legend(entries))
-            }
-        }
-        deserializer.deserialize_map(LegendVisitor)
-    }
-}
+pub(crate) type Legend = Entries<Symbol>;
 
 /// One rectangle of a region: inclusive row and column ranges.
 #[derive(Debug, Deserialize)]

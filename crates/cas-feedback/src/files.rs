@@ -1,14 +1,11 @@
 //! `feedback.ron`: what the agent knows or assumes about the human (ρ, λ̂'s estimator, τ).
 
-use std::fmt;
-
 use cas_autonomy::rules::{error_after, just_after, locate_after, quoted};
 use cas_autonomy::{Levels, UnknownLevel};
 use cas_domain::{
-    ActionId, DomainModel, FileError, SourceFile, StateId, cost_too_large, in_file_order,
+    ActionId, DomainModel, Entries, FileError, SourceFile, StateId, cost_too_large, in_file_order,
 };
 use serde::Deserialize;
-use serde::de::{Deserializer, MapAccess, Visitor};
 
 use crate::estimate::{l2_problem, prior_problem, resolve_features};
 use crate::{
@@ -19,9 +16,9 @@ use crate::{
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FeedbackFile {
-    human_cost: CostMap,
+    human_cost: Entries<f64>,
     #[serde(default)]
-    signal_cost: CostMap,
+    signal_cost: Entries<f64>,
     estimator: EstimatorFile,
     human_transition: TransitionFile,
     #[serde(default)]
@@ -52,30 +49,6 @@ enum TransitionFile {
 /// A domain's own takeover τ(s, a, ·), for `human_transition: DomainTakeover` (for instance the
 /// AV's "the human completes the pass safely"). It returns the outcomes of one (s, a) row.
 pub type DomainTakeover<'a> = &'a dyn Fn(StateId, ActionId) -> Vec<(StateId, f64)>;
-
-/// A RON map kept as a list, in file order (so each entry is located after the previous one).
-#[derive(Default)]
-struct CostMap(Vec<(String, f64)>);
-
-impl<'de> Deserialize<'de> for CostMap {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<CostMap, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = CostMap;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a map from name to cost")
-            }
-            fn visit_map<M: MapAccess<'de>>(self, mut m: M) -> Result<CostMap, M::Error> {
-                let mut out = Vec::new();
-                while let Some(entry) = m.next_entry::<String, f64>()? {
-                    out.push(entry);
-                }
-                Ok(CostMap(out))
-            }
-        }
-        d.deserialize_map(V)
-    }
-}
 
 /// `signal_cost: {"override": 3.0, …}` applied to ρ, or `None` after pushing every problem
 /// onto `errors`: names checked, each signal at most once, every cost finite and ≥ 0. ∅ and ⊕
@@ -304,7 +277,7 @@ impl FeedbackConfig {
 fn human_cost(
     src: &SourceFile,
     levels: &Levels,
-    entries: &CostMap,
+    entries: &Entries<f64>,
     errors: &mut Vec<FileError>,
 ) -> Option<HumanCost> {
     let before = errors.len();

@@ -1,8 +1,7 @@
 //! The checks `domain.ron`'s fields share, collecting every problem of the file.
 
-use cas_domain::{FileError, SourceFile};
+use cas_domain::{Entries, FileError, SourceFile};
 
-use super::file::Entries;
 use crate::locate::{Pos, error_at_path, error_at_pos, locate_path, map_keys_from, quoted};
 
 /// How far a distribution's sum may stray from 1 (the same tolerance as the model check).

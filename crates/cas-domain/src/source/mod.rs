@@ -6,6 +6,7 @@
 //! problems of a large file stays linear in its size.
 
 mod duplicates;
+mod entries;
 mod index;
 mod problems;
 
@@ -14,6 +15,7 @@ use std::sync::OnceLock;
 
 use serde::de::DeserializeOwned;
 
+pub use entries::Entries;
 use index::Index;
 pub use problems::{FileError, MAX_REPORTED, Problems, in_file_order};
 
