@@ -8,14 +8,11 @@ use std::collections::BTreeMap;
 
 use cas_domain::{
     ActionFilter, ActionId, DomainModel, FileError, Problems, SourceFile, StateId, cost_too_large,
-    in_file_order,
+    in_file_order, just_after, quoted,
 };
 use serde::Deserialize;
 
-use crate::rules::{
-    FirstMatch, LevelList, compile_rules, error_after, just_after, level_set, locate_after,
-    names_in_order, quoted,
-};
+use crate::rules::{FirstMatch, LevelList, compile_rules, level_set};
 use crate::{
     Adjacency, AutonomyProfile, KappaClasses, Level, LevelSet, Levels, LevelsError, Mode,
     SwitchCost,
@@ -83,19 +80,9 @@ impl LevelsConfig {
         let levels_at = || src.locate("levels", 0);
         let n = file.levels.len();
         if n == 0 {
-            errors.push(error_after(
-                src,
-                None,
-                "levels",
-                LevelsError::Empty.to_string(),
-            ));
+            errors.push(src.error_after(None, "levels", LevelsError::Empty.to_string()));
         } else if n > LevelSet::CAPACITY {
-            errors.push(error_after(
-                src,
-                None,
-                "levels",
-                LevelsError::TooMany(n).to_string(),
-            ));
+            errors.push(src.error_after(None, "levels", LevelsError::TooMany(n).to_string()));
         }
         // The k-th entry named N is the next occurrence of `"N"` after the previous entry
         // named N (the first: after `levels:`), which tells repeated names apart; each name's
@@ -120,10 +107,10 @@ impl LevelsConfig {
             let needle = quoted(name);
             let at = match previous.get(name) {
                 Some(&prev) => prev
-                    .and_then(|p| locate_after(src, just_after(p), &needle))
+                    .and_then(|p| src.locate_after(just_after(p), &needle))
                     .or(prev),
                 None => match levels_at() {
-                    Some(from) => locate_after(src, from, &needle).or(Some(from)),
+                    Some(from) => src.locate_after(from, &needle).or(Some(from)),
                     None => src.locate(&needle, 0),
                 },
             };
@@ -160,8 +147,7 @@ impl LevelsConfig {
                         }
                     }
                     if a == b {
-                        errors.push(error_after(
-                            src,
+                        errors.push(src.error_after(
                             None,
                             "Edges",
                             LevelsError::SelfEdge(a.clone()).to_string(),
@@ -171,7 +157,7 @@ impl LevelsConfig {
                         resolved.push((la, lb));
                     }
                 }
-                errors.extend(names_in_order(src, from, unknown, |name| {
+                errors.extend(src.names_in_order(from, unknown, |name| {
                     format!(
                         "adjacency edge names unknown level `{name}` (known: {})",
                         known()
@@ -199,7 +185,7 @@ impl LevelsConfig {
             )
             // Every problem `Levels::new` can find was checked above; should it find another,
             // it is still reported, at the list of levels.
-            .map_err(|e| vec![error_after(src, None, "levels", e.to_string())])?,
+            .map_err(|e| vec![src.error_after(None, "levels", e.to_string())])?,
             _ => return Err(in_file_order(errors)),
         };
         Ok(LevelsConfig {
@@ -351,12 +337,7 @@ fn generalized_features(
     let mut cursor = src.locate("generalize", 0);
     let mut errors = Vec::new();
     for (name, problem) in names.iter().zip(problems) {
-        let e = error_after(
-            src,
-            cursor,
-            &quoted(name),
-            problem.clone().unwrap_or_default(),
-        );
+        let e = src.error_after(cursor, &quoted(name), problem.clone().unwrap_or_default());
         if e.line > 0 {
             cursor = Some(just_after((e.line, e.column)));
         }

@@ -1,17 +1,17 @@
-//! First-match rule lists over [`Pattern`]s, and locating semantic errors in rule files.
+//! First-match rule lists over [`Pattern`]s, and locating their problems in rule files.
 //!
 //! κ₀ (kappa.ron) and the simulated human (human.ron) are both "the first rule whose pattern
 //! matches (s, a) decides, else the default". Their files share the rule-list loop
-//! ([`compile_rules`]), the level lists ([`LevelList`]) and the error-locating helpers here: a
-//! rule's position is found by its `k`-th `when` key, and an offending token is then
-//! searched from there, so the reported line is the rule's, not the token's first appearance
-//! anywhere in the file.
+//! ([`compile_rules`]), the level lists ([`LevelList`]) and [`pattern_errors`]: a rule's
+//! position is found by its `k`-th `when` key, and an offending token is then searched from
+//! there ([`SourceFile::error_after`]), so the reported line is the rule's, not the token's
+//! first appearance anywhere in the file.
 
 use std::collections::BTreeMap;
 
 use cas_domain::{
     ActionFilter, ActionId, CompiledPattern, DomainModel, FileError, Pattern, PatternError,
-    Problems, SourceFile, StateId,
+    Problems, SourceFile, StateId, just_after, quoted,
 };
 use serde::Deserialize;
 
@@ -63,54 +63,7 @@ impl<T> FirstMatch<T> {
     }
 }
 
-/// The (line, column) of the `k`-th (0-based) occurrence of `key` in `src`, skipping comments;
-/// used as the anchor of the `k`-th rule (`key` = `"when"`).
-pub fn anchor(src: &SourceFile, key: &str, k: usize) -> Option<(usize, usize)> {
-    src.locate(key, k)
-}
-
-/// The (line, column) of the first occurrence of `needle` at or after `from` (comments
-/// skipped), or `None`: [`SourceFile::locate_after`], a forward search.
-pub fn locate_after(
-    src: &SourceFile,
-    from: (usize, usize),
-    needle: &str,
-) -> Option<(usize, usize)> {
-    src.locate_after(from, needle)
-}
-
-/// An error located at the first occurrence of `needle` at or after `from`; at `from` itself if
-/// `needle` does not occur after it; at the first occurrence anywhere if `from` is `None`.
-pub fn error_after(
-    src: &SourceFile,
-    from: Option<(usize, usize)>,
-    needle: &str,
-    message: impl Into<String>,
-) -> FileError {
-    let message = message.into();
-    let Some(from) = from else {
-        return src.error_at(needle, 0, message);
-    };
-    let (line, column) = locate_after(src, from, needle).unwrap_or(from);
-    FileError {
-        file: src.name().to_string(),
-        line,
-        column,
-        message,
-    }
-}
-
-/// Just after `pos`: where to resume a search so the token found at `pos` is not found again.
-pub fn just_after(pos: (usize, usize)) -> (usize, usize) {
-    (pos.0, pos.1 + 1)
-}
-
-/// The position of `error`, if it has one (to resume a search after it).
-fn position(error: &FileError) -> Option<(usize, usize)> {
-    (error.line > 0).then_some((error.line, error.column))
-}
-
-/// Every problem of the pattern of the rule anchored at `from` (see [`anchor`]), each located
+/// Every problem of the pattern of the rule anchored at `from` (its `when`: [`compile_rules`]), each located
 /// at the offending name and prefixed with `context` (e.g. `"rule 2"`).
 ///
 /// An unknown value is searched after its feature's key and an unknown action after the rule's
@@ -131,15 +84,15 @@ pub fn pattern_errors(
             PatternError::UnknownFeature { feature, .. }
             | PatternError::HiddenFeature { feature }
             | PatternError::NoValues { feature } => {
-                error_after(src, from, &quoted(feature), message)
+                src.error_after(from, &quoted(feature), message)
             }
             PatternError::UnknownValue { feature, value, .. } => {
                 let start = match last_value.get(feature.as_str()) {
                     Some(&pos) => Some(just_after(pos)),
-                    None => from.map(|f| locate_after(src, f, &quoted(feature)).unwrap_or(f)),
+                    None => from.map(|f| src.locate_after(f, &quoted(feature)).unwrap_or(f)),
                 };
-                let e = error_after(src, start, &quoted(value), message);
-                if let Some(pos) = position(&e) {
+                let e = src.error_after(start, &quoted(value), message);
+                if let Some(pos) = e.position() {
                     last_value.insert(feature, pos);
                 }
                 e
@@ -147,44 +100,18 @@ pub fn pattern_errors(
             PatternError::UnknownAction { action, .. } => {
                 let start = match last_action {
                     Some(pos) => Some(just_after(pos)),
-                    None => from.map(|f| locate_after(src, f, "actions").unwrap_or(f)),
+                    None => from.map(|f| src.locate_after(f, "actions").unwrap_or(f)),
                 };
-                let e = error_after(src, start, &quoted(action), message);
-                last_action = position(&e).or(last_action);
+                let e = src.error_after(start, &quoted(action), message);
+                last_action = e.position().or(last_action);
                 e
             }
-            PatternError::NoActions => error_after(src, from, "Only", message),
-            _ => error_after(src, from, "when", message),
+            PatternError::NoActions => src.error_after(from, "Only", message),
+            _ => src.error_after(from, "when", message),
         };
         out.push(located);
     }
     out
-}
-
-/// Errors for each of `names` (in the order they are written), located at successive
-/// occurrences of the quoted name searched from `from`, each with the message `message(name)`.
-pub fn names_in_order<'n>(
-    src: &SourceFile,
-    from: Option<(usize, usize)>,
-    names: impl IntoIterator<Item = &'n str>,
-    mut message: impl FnMut(&str) -> String,
-) -> Vec<FileError> {
-    let mut cursor = from;
-    names
-        .into_iter()
-        .map(|name| {
-            let e = error_after(src, cursor, &quoted(name), message(name));
-            if let Some(pos) = position(&e) {
-                cursor = Some(just_after(pos));
-            }
-            e
-        })
-        .collect()
-}
-
-/// `name` in double quotes, as it appears in RON.
-pub fn quoted(name: &str) -> String {
-    format!("\"{name}\"")
 }
 
 /// A set of levels as a rule file writes it: the level names, or `UpTo("name")`, that level
@@ -277,14 +204,13 @@ pub fn level_set(
     }
     let from = from();
     if names.is_empty() {
-        return Err(vec![error_after(
-            src,
+        return Err(vec![src.error_after(
             from,
             "[",
             format!("{context} lists no level; an allowed set may never be empty"),
         )]);
     }
-    Err(names_in_order(src, from, unknown, |name| {
+    Err(src.names_in_order(from, unknown, |name| {
         let e = UnknownLevel {
             name: name.to_string(),
             known: levels.names().join(", "),
@@ -317,7 +243,7 @@ pub fn compile_rules<X, T>(
     for (k, ((when, actions), allow, extra)) in rules.enumerate() {
         let pattern = Pattern { when, actions };
         // Located only on a problem: the k-th `when` is found once for all rules.
-        let from = || anchor(src, "when", k);
+        let from = || src.locate("when", k);
         let context = format!("rule {}", k + 1);
         let compiled = compile(&pattern);
         let set = resolve_levels(levels, &allow);
@@ -332,7 +258,7 @@ pub fn compile_rules<X, T>(
                     errors.extend(pattern_errors(src, from(), &context, &e));
                 }
                 if set.is_err() {
-                    let at = || from().and_then(|pos| locate_after(src, pos, "allow"));
+                    let at = || from().and_then(|pos| src.locate_after(pos, "allow"));
                     let context = format!("{context}: allow");
                     let e = level_set(src, at, &context, levels, &allow);
                     errors.extend(e.err().into_iter().flatten());

@@ -186,7 +186,7 @@ impl AvPassing {
             if !road::passes_without_crashing(&spec, l) {
                 problems.push(locate::error_at_path(
                     domain,
-                    &["locations", &locate::quoted(&loc.name)],
+                    &["locations", &cas_domain::quoted(&loc.name)],
                     format!(
                         "location `{}`: the goal `{}` cannot be reached from the start without crashing \
                          (check obstacle `{}`'s `advance`/`creep` and the oncoming traffic's `reveal`/`moves`)",

@@ -128,25 +128,9 @@ pub(crate) fn map_keys_from(src: &SourceFile, start: Pos) -> Vec<Pos> {
     keys
 }
 
-/// A [`FileError`] at `pos` (unknown position: `file:?`).
-pub(crate) fn error_at_pos(src: &SourceFile, pos: Option<Pos>, message: String) -> FileError {
-    let (line, column) = pos.unwrap_or((0, 0));
-    FileError {
-        file: src.name().to_string(),
-        line,
-        column,
-        message,
-    }
-}
-
 /// A [`FileError`] at the end of `path` (see [`locate_path`]).
 pub(crate) fn error_at_path(src: &SourceFile, path: &[&str], message: String) -> FileError {
-    error_at_pos(src, locate_path(src, path), message)
-}
-
-/// `name` in double quotes: the token of a string value.
-pub(crate) fn quoted(name: &str) -> String {
-    format!("\"{name}\"")
+    src.error_at_pos(locate_path(src, path), message)
 }
 
 #[cfg(test)]

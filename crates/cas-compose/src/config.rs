@@ -1,8 +1,7 @@
 //! `cas.ron`: the cost aggregation g, the Eq. 1 variant, and the start level.
 
-use cas_autonomy::rules::{error_after, quoted};
 use cas_autonomy::{Level, Levels, UnknownLevel};
-use cas_domain::{FileError, SourceFile, cost_too_large, in_file_order};
+use cas_domain::{FileError, SourceFile, cost_too_large, in_file_order, quoted};
 use serde::Deserialize;
 
 /// C̄ = w_C·C + w_μ·μ + w_ρ·ρ: the weights of the weighted-sum aggregation g.
@@ -69,14 +68,13 @@ impl CasConfig {
             ("human", w.human),
         ] {
             if !(value.is_finite() && value >= 0.0) {
-                errors.push(error_after(
-                    src,
+                errors.push(src.error_after(
                     src.locate("weights", 0),
                     name,
                     format!("weight `{name}` must be finite and non-negative, got {value}"),
                 ));
             } else if let Some(message) = cost_too_large(&format!("weight `{name}`"), value) {
-                errors.push(error_after(src, src.locate("weights", 0), name, message));
+                errors.push(src.error_after(src.locate("weights", 0), name, message));
             }
         }
         let start_level = levels.level(&file.start_level);
@@ -87,7 +85,7 @@ impl CasConfig {
             };
             let at = src.locate("start_level", 0);
             let message = format!("start_level: {e}");
-            errors.push(error_after(src, at, &quoted(&file.start_level), message));
+            errors.push(src.error_after(at, &quoted(&file.start_level), message));
         }
         match start_level {
             Some(start_level) if errors.is_empty() => Ok(CasConfig {

@@ -17,7 +17,10 @@ mod source;
 pub use cas_ssp::{ActionId, Ssp, StateId, Successor};
 pub use model::{DomainBuilder, DomainError, DomainModel, FeatureSchema};
 pub use pattern::{ActionFilter, CompiledPattern, Pattern, PatternError};
-pub use source::{Entries, FileError, MAX_REPORTED, Problems, SourceFile, in_file_order, present};
+pub use source::{
+    Entries, FileError, MAX_REPORTED, Problems, SourceFile, in_file_order, just_after, present,
+    quoted,
+};
 
 /// The largest cost (or cost weight) an input file may give.
 ///

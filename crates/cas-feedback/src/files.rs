@@ -1,9 +1,9 @@
 //! `feedback.ron`: what the agent knows or assumes about the human (ρ, λ̂'s estimator, τ).
 
-use cas_autonomy::rules::{error_after, just_after, locate_after, quoted};
 use cas_autonomy::{Levels, UnknownLevel};
 use cas_domain::{
     ActionId, DomainModel, Entries, FileError, SourceFile, StateId, cost_too_large, in_file_order,
+    just_after, quoted,
 };
 use serde::Deserialize;
 
@@ -285,7 +285,7 @@ fn human_cost(
     let mut costs: Vec<Option<f64>> = vec![None; levels.len()];
     for (name, value) in &entries.0 {
         // Each entry's name is the next occurrence of it after the previous entry's.
-        let at = cursor.and_then(|pos| locate_after(src, pos, &quoted(name)));
+        let at = cursor.and_then(|pos| src.locate_after(pos, &quoted(name)));
         cursor = at.map(just_after).or(cursor);
         let error = |message: String| FileError {
             file: src.name().to_string(),
@@ -362,7 +362,7 @@ fn check_estimator(
     let mut problems = feature_problems.into_iter().peekable();
     let mut cursor = from;
     for (k, name) in names.iter().enumerate() {
-        let at = cursor.and_then(|pos| locate_after(src, pos, &quoted(name)));
+        let at = cursor.and_then(|pos| src.locate_after(pos, &quoted(name)));
         cursor = at.map(just_after).or(cursor);
         while let Some((_, e)) = problems.next_if(|(i, _)| *i == k) {
             errors.push(FileError {
@@ -374,7 +374,7 @@ fn check_estimator(
         }
     }
     if let Some(e) = parameter_problem {
-        errors.push(error_after(src, from, parameter, format!("estimator: {e}")));
+        errors.push(src.error_after(from, parameter, format!("estimator: {e}")));
     }
     if !errors.is_empty() {
         return Err(errors);
@@ -383,14 +383,7 @@ fn check_estimator(
     // still an error of this file.
     spec.build(dm, levels, copy_verified_to_supervised)
         .map(drop)
-        .map_err(|e| {
-            vec![error_after(
-                src,
-                from,
-                "estimator",
-                format!("estimator: {e}"),
-            )]
-        })
+        .map_err(|e| vec![src.error_after(from, "estimator", format!("estimator: {e}"))])
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use cas_autonomy::rules::{FirstMatch, compile_rules, level_set, locate_after};
+use cas_autonomy::rules::{FirstMatch, compile_rules, level_set};
 use cas_autonomy::{AutonomyProfile, Level, LevelList, LevelSet, Levels, Mode, RowIndex};
 use cas_domain::{ActionFilter, ActionId, DomainModel, FileError, Problems, SourceFile, StateId};
 use serde::Deserialize;
@@ -168,7 +168,7 @@ impl HumanTruth {
             src,
             || {
                 src.locate("default", 0)
-                    .and_then(|pos| locate_after(src, pos, "allow"))
+                    .and_then(|pos| src.locate_after(pos, "allow"))
             },
             "default: allow",
             levels,

@@ -1,8 +1,8 @@
 //! The checks `domain.ron`'s fields share, collecting every problem of the file.
 
-use cas_domain::{Entries, FileError, SourceFile};
+use cas_domain::{Entries, FileError, SourceFile, quoted};
 
-use crate::locate::{Pos, error_at_path, error_at_pos, locate_path, map_keys_from, quoted};
+use crate::locate::{Pos, error_at_path, locate_path, map_keys_from};
 
 /// How far a distribution's sum may stray from 1 (the same tolerance as the model check).
 const SUM_TOLERANCE: f64 = 1e-9;
@@ -19,7 +19,7 @@ impl Problems<'_> {
     }
 
     pub(super) fn at_pos(&mut self, pos: Option<Pos>, message: impl Into<String>) {
-        self.list.push(error_at_pos(self.src, pos, message.into()));
+        self.list.push(self.src.error_at_pos(pos, message));
     }
 
     /// The position at the end of `path`.

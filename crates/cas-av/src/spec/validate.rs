@@ -1,6 +1,6 @@
 //! `domain.ron` validated into a [`Spec`], every problem reported.
 
-use cas_domain::{FileError, SourceFile, cost_too_large};
+use cas_domain::{FileError, SourceFile, cost_too_large, quoted};
 
 use super::check::{
     Problems, check_name, check_probability, check_unique, distribution, moves_table,
@@ -9,7 +9,6 @@ use super::file::DomainFile;
 use super::{
     LocationSpec, MAX_DISTANCES, MAX_LANE_POSITIONS, MAX_LOCATIONS, MAX_OBSTACLES, Obstacle, Spec,
 };
-use crate::locate::quoted;
 
 impl Spec {
     /// Parses and validates `domain.ron`, reporting every problem found.

@@ -250,6 +250,58 @@ impl SourceFile {
             .or_else(|| self.decoded_matches(needle).find(|&at| at >= start))?;
         Some(self.position(at))
     }
+
+    /// An error located at the first appearance of `needle` at or after `from`; at `from`
+    /// itself if `needle` does not appear after it; at the first appearance anywhere if `from`
+    /// is `None`.
+    ///
+    /// The loaders search from the entry a problem belongs to (a rule's `when`, a map's key),
+    /// so the line reported is the entry's, not the token's first appearance in the file.
+    pub fn error_after(
+        &self,
+        from: Option<(usize, usize)>,
+        needle: &str,
+        message: impl Into<String>,
+    ) -> FileError {
+        let Some(from) = from else {
+            return self.error_at(needle, 0, message);
+        };
+        let pos = self.locate_after(from, needle).unwrap_or(from);
+        self.error_at_pos(Some(pos), message)
+    }
+
+    /// Errors for each of `names` (in the order they are written), located at successive
+    /// appearances of the quoted name searched from `from` (see [`SourceFile::error_after`]),
+    /// each with the message `message(name)`.
+    pub fn names_in_order<'n>(
+        &self,
+        from: Option<(usize, usize)>,
+        names: impl IntoIterator<Item = &'n str>,
+        mut message: impl FnMut(&str) -> String,
+    ) -> Vec<FileError> {
+        let mut cursor = from;
+        names
+            .into_iter()
+            .map(|name| {
+                let e = self.error_after(cursor, &quoted(name), message(name));
+                if let Some(pos) = e.position() {
+                    cursor = Some(just_after(pos));
+                }
+                e
+            })
+            .collect()
+    }
+}
+
+/// `name` in double quotes, as it appears in RON: the token a loader searches for to locate a
+/// problem with a name.
+pub fn quoted(name: &str) -> String {
+    format!("\"{name}\"")
+}
+
+/// Just after `pos`: where to resume a search so the token found at `pos` is not found again.
+pub fn just_after(pos: (usize, usize)) -> (usize, usize) {
+    (pos.0, pos.1 + 1)
 }
 
 /// For an optional field written without `Some(…)` (RON requires it for an `Option` unless the
@@ -368,6 +420,49 @@ mod tests {
             SourceFile::new("e.ron", "").error_at_start("m").to_string(),
             "e.ron:1:1: m"
         );
+    }
+
+    #[test]
+    fn errors_after_an_anchor_are_located_from_it_and_names_in_turn() {
+        let f = SourceFile::new(
+            "r.ron",
+            "[\n (when: \"x\"),\n (when: \"x\", also: \"x\"),\n]",
+        );
+        let second = f.locate("when", 1);
+        assert_eq!(second, Some((3, 3)));
+        assert_eq!(
+            f.error_after(second, "\"x\"", "m").to_string(),
+            "r.ron:3:9: m"
+        );
+        // Not after the anchor: at the anchor; no anchor: the first appearance.
+        assert_eq!(
+            f.error_after(second, "when", "m").to_string(),
+            "r.ron:3:3: m"
+        );
+        assert_eq!(
+            f.error_after(Some((3, 20)), "nope", "m").to_string(),
+            "r.ron:3:20: m"
+        );
+        assert_eq!(
+            f.error_after(None, "\"x\"", "m").to_string(),
+            "r.ron:2:9: m"
+        );
+        let named = f.names_in_order(second, ["x", "x", "y"], |n| format!("unknown {n}"));
+        let shown: Vec<String> = named.iter().map(ToString::to_string).collect();
+        assert_eq!(
+            shown,
+            [
+                "r.ron:3:9: unknown x",
+                "r.ron:3:20: unknown x",
+                "r.ron:3:21: unknown y"
+            ]
+        );
+        assert_eq!(named[1].position(), Some((3, 20)));
+        // A name not found is reported where the search stood.
+        assert_eq!(named[2].position(), Some((3, 21)));
+        assert_eq!(f.error("whole").position(), None);
+        assert_eq!(just_after((3, 20)), (3, 21));
+        assert_eq!(quoted("a b"), "\"a b\"");
     }
 
     #[test]

@@ -14,6 +14,13 @@ pub struct FileError {
     pub message: String,
 }
 
+impl FileError {
+    /// The (line, column) of the error, if it has one (to resume a search after it).
+    pub fn position(&self) -> Option<(usize, usize)> {
+        (self.line > 0).then_some((self.line, self.column))
+    }
+}
+
 fn location(line: usize, column: usize) -> String {
     match (line, column) {
         (0, _) => "?".to_string(),
