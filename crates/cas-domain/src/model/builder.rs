@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use cas_ssp::{ActionId, StateId, Successor};
 
-use super::domain::{DomainModel, Rows, finish};
+use super::domain::{DomainModel, Rows, Vocabulary, finish};
 use super::error::DomainError;
 use super::schema::FeatureSchema;
 
@@ -180,15 +180,13 @@ impl DomainBuilder {
             }
             rows.row_start.push(rows.row_action.len());
         }
-        finish(
-            self.name,
-            self.action_names,
-            self.state_names,
-            self.schema,
-            self.state_features,
-            rows,
-            initial,
-            goal,
-        )
+        let vocabulary = Vocabulary {
+            name: self.name,
+            action_names: self.action_names,
+            state_names: self.state_names,
+            schema: self.schema,
+            state_features: self.state_features,
+        };
+        finish(vocabulary, rows, initial, goal)
     }
 }

@@ -29,6 +29,18 @@ pub struct DomainModel {
     original: Option<Box<Rows>>,
 }
 
+/// What a model is about, apart from its rows and task: its name, the names of its actions and
+/// states, the feature schema and each state's values. A change of task keeps all of it.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Vocabulary {
+    pub(super) name: String,
+    pub(super) action_names: Vec<String>,
+    pub(super) state_names: Vec<String>,
+    pub(super) schema: FeatureSchema,
+    /// `n_states × schema.len()` value codes, row-major.
+    pub(super) state_features: Vec<u16>,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct Rows {
     pub(super) row_start: Vec<usize>,
@@ -193,16 +205,14 @@ impl DomainModel {
             Some(rows) => (**rows).clone(),
             None => self.current_rows(),
         };
-        finish(
-            self.name.clone(),
-            self.action_names.clone(),
-            self.state_names.clone(),
-            self.schema.clone(),
-            self.state_features.clone(),
-            rows,
-            initial,
-            goal,
-        )
+        let vocabulary = Vocabulary {
+            name: self.name.clone(),
+            action_names: self.action_names.clone(),
+            state_names: self.state_names.clone(),
+            schema: self.schema.clone(),
+            state_features: self.state_features.clone(),
+        };
+        finish(vocabulary, rows, initial, goal)
     }
 
     fn current_rows(&self) -> Rows {
@@ -299,17 +309,19 @@ impl Ssp for DomainModel {
 }
 
 /// Makes goals absorbing and free, then validates.
-#[allow(clippy::too_many_arguments)]
 pub(super) fn finish(
-    name: String,
-    action_names: Vec<String>,
-    state_names: Vec<String>,
-    schema: FeatureSchema,
-    state_features: Vec<u16>,
+    vocabulary: Vocabulary,
     original: Rows,
     initial: StateId,
     goal: Vec<bool>,
 ) -> Result<DomainModel, DomainError> {
+    let Vocabulary {
+        name,
+        action_names,
+        state_names,
+        schema,
+        state_features,
+    } = vocabulary;
     let mut rows = Rows::empty();
     for (s, &is_goal) in goal.iter().enumerate() {
         for r in original.row_start[s]..original.row_start[s + 1] {
