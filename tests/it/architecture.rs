@@ -25,7 +25,9 @@ const LAYERING: &[(&str, &[&str])] = &[
     // The façade: every layer up to the agent re-exported, and the CAS builder; not the
     // experiments or the command line, so that it stays light.
     ("cas", &["cas-ssp", "cas-solver", "cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-agent"]),
-    ("cas-report", &[]),
+    // The CSV and plot layer: its feedback events are the model's signals (cas-feedback, a
+    // pure crate) plus the answers about κ.
+    ("cas-report", &["cas-feedback"]),
     ("cas-experiment", &["cas-ssp", "cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-solver", "cas-campus", "cas-av", "cas-generic", "cas-agent", "cas-report"]),
     // The operator's UI sits at the level of the experiments: it loads domains and specs
     // through them and drives the agent.

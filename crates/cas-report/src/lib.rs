@@ -40,8 +40,8 @@ pub use plot::{
 };
 pub use read::{MAX_MISSING_LISTED, MissingReason, MissingTrial};
 pub use rows::{
-    ActionsPerLevelRow, DONE_FILE, EpisodeRow, FeedbackRow, LevelOptimalityRow, PolicyRow,
-    SCHEMA_VERSION, Signal, Subset, TRIAL_FILES, trial_dir_name,
+    ActionsPerLevelRow, DONE_FILE, EpisodeRow, FeedbackEvent, FeedbackRow, LevelOptimalityRow,
+    PolicyRow, SCHEMA_VERSION, Subset, TRIAL_FILES, trial_dir_name,
 };
 pub use settings::RunSettings;
 pub use stats::mean_stderr;

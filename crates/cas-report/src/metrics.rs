@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::ReportError;
 use crate::fsio::{self, read_csv};
 use crate::read::TrialData;
-use crate::rows::{Signal, Subset};
+use crate::rows::{FeedbackEvent, Subset};
 use crate::stats::mean_stderr;
 
 /// The name of the metrics directory inside a run directory.
@@ -60,8 +60,8 @@ impl SubsetStat {
 pub struct SignalStat {
     /// The episode index.
     pub episode: u32,
-    /// The signal type.
-    pub signal: Signal,
+    /// The signal type (a feedback event).
+    pub signal: FeedbackEvent,
     /// The mean over trials of the number of such signals received in episodes 0..=episode.
     pub mean: f64,
     /// Its standard error.
@@ -111,7 +111,7 @@ pub struct Metrics {
     /// `cumulative_signals_all.csv`: all four signals, ∅ (no feedback) included, as the paper
     /// counts them.
     pub cumulative_signals_all: Vec<EpisodeStat>,
-    /// `cumulative_signals_by_type.csv`: per episode, one row per signal in [`Signal::ALL`]
+    /// `cumulative_signals_by_type.csv`: per episode, one row per signal in [`FeedbackEvent::ALL`]
     /// order.
     pub cumulative_signals_by_type: Vec<SignalStat>,
     /// `actions_per_level.csv`: per episode, one row per level in level order.
@@ -198,7 +198,7 @@ impl Metrics {
         // Cumulative sums per trial, carried across episodes.
         let mut cum_feedback = vec![0u64; trials.len()];
         let mut cum_all = vec![0u64; trials.len()];
-        let mut cum_by_type = vec![[0u64; Signal::ALL.len()]; trials.len()];
+        let mut cum_by_type = vec![[0u64; FeedbackEvent::ALL.len()]; trials.len()];
         for e in 0..n_episodes {
             let episode = e as u32;
             let present: Vec<usize> = (0..trials.len())
@@ -262,7 +262,7 @@ impl Metrics {
                 let row = &trials[t].episodes[e];
                 cum_feedback[t] += row.feedback_signals();
                 cum_all[t] += row.all_signals();
-                for signal in Signal::ALL {
+                for signal in FeedbackEvent::ALL {
                     cum_by_type[t][signal.index()] += row
                         .signal_count(signal)
                         .unwrap_or(trials[t].events[e][signal.index()]);
@@ -278,7 +278,7 @@ impl Metrics {
                 &values(&|t| cum_all[t] as f64),
                 "mean cumulative signals (all four)",
             )?);
-            for signal in Signal::ALL {
+            for signal in FeedbackEvent::ALL {
                 let s = stat(
                     episode,
                     &values(&|t| cum_by_type[t][signal.index()] as f64),

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use crate::ReportError;
 use crate::fsio::read_csv;
 use crate::rows::{
-    ActionsPerLevelRow, DONE_FILE, EpisodeRow, FeedbackRow, LevelOptimalityRow, PolicyRow, Signal,
-    Subset, TRIAL_FILES, trial_dir_name,
+    ActionsPerLevelRow, DONE_FILE, EpisodeRow, FeedbackEvent, FeedbackRow, LevelOptimalityRow,
+    PolicyRow, Subset, TRIAL_FILES, trial_dir_name,
 };
 
 /// Why a trial index is not counted.
@@ -160,9 +160,9 @@ pub(crate) struct TrialData {
     pub level_optimality: Vec<[Option<f64>; 6]>,
     /// Per episode, per level (in level order): the action count.
     pub actions: Vec<Vec<u64>>,
-    /// Per episode, per [`Signal`] (in [`Signal::ALL`] order): the count of events in
+    /// Per episode, per [`FeedbackEvent`] (in [`FeedbackEvent::ALL`] order): the count of events in
     /// `feedback.csv`.
-    pub events: Vec<[u64; Signal::ALL.len()]>,
+    pub events: Vec<[u64; FeedbackEvent::ALL.len()]>,
     /// The policy rows, when asked for.
     pub policy: Option<Vec<PolicyRow>>,
 }
@@ -427,10 +427,10 @@ fn load_feedback(
     dir: &Path,
     episodes: &[EpisodeRow],
     levels: &[String],
-) -> Result<Vec<[u64; Signal::ALL.len()]>, ReportError> {
+) -> Result<Vec<[u64; FeedbackEvent::ALL.len()]>, ReportError> {
     let path = dir.join(FeedbackRow::FILE);
     let rows = read_csv::<FeedbackRow>(&path, FeedbackRow::HEADER)?;
-    let mut counts = vec![[0u64; Signal::ALL.len()]; episodes.len()];
+    let mut counts = vec![[0u64; FeedbackEvent::ALL.len()]; episodes.len()];
     for (line, row) in rows {
         check_trial(&path, line, row.trial, index)?;
         check_episode(&path, line, row.episode, episodes.len())?;
@@ -438,7 +438,7 @@ fn load_feedback(
         counts[row.episode as usize][row.signal.index()] += 1;
     }
     for (row, count) in episodes.iter().zip(&counts) {
-        for signal in Signal::ALL {
+        for signal in FeedbackEvent::ALL {
             if let Some(expected) = row.signal_count(signal)
                 && count[signal.index()] != expected
             {

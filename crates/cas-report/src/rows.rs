@@ -7,6 +7,7 @@
 
 use std::fmt;
 
+use cas_feedback::Signal;
 use serde::{Deserialize, Serialize};
 
 /// The version of the run-directory format described in `docs/output-format.md`.
@@ -111,13 +112,13 @@ impl EpisodeRow {
 
     /// The count of `signal` in this episode; `None` for the events that `episodes.csv` does not
     /// count (`grant`, `refuse`, `withdraw`: see [`FeedbackRow`]).
-    pub fn signal_count(&self, signal: Signal) -> Option<u64> {
-        match signal {
-            Signal::Approve => Some(self.signals_approve),
-            Signal::Disapprove => Some(self.signals_disapprove),
-            Signal::Override => Some(self.signals_override),
-            Signal::None => Some(self.signals_none),
-            Signal::Grant | Signal::Refuse | Signal::Withdraw => None,
+    pub fn signal_count(&self, event: FeedbackEvent) -> Option<u64> {
+        match event {
+            FeedbackEvent::Signal(Signal::Approve) => Some(self.signals_approve),
+            FeedbackEvent::Signal(Signal::Disapprove) => Some(self.signals_disapprove),
+            FeedbackEvent::Signal(Signal::Override) => Some(self.signals_override),
+            FeedbackEvent::Signal(Signal::None) => Some(self.signals_none),
+            FeedbackEvent::Grant | FeedbackEvent::Refuse | FeedbackEvent::Withdraw => None,
         }
     }
 }
@@ -220,18 +221,15 @@ impl ActionsPerLevelRow {
     pub const HEADER: &'static [&'static str] = &["trial", "episode", "level", "count"];
 }
 
-/// A feedback event in `feedback.csv`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Signal {
-    /// ⊕: the human approved a verified (l₁) action.
-    Approve,
-    /// ⊖: the human disapproved a verified (l₁) action.
-    Disapprove,
-    /// ⊘: the human overrode a supervised (l₂) action.
-    Override,
-    /// ∅: a supervised (l₂) action ran without intervention.
-    None,
+/// A feedback event in `feedback.csv`: a signal σ ∈ Σ of the human feedback model, or an
+/// answer about κ that the model has no signal for.
+///
+/// The signals are [`cas_feedback::Signal`] itself, so the file and the model cannot disagree
+/// on what a signal is; the CSV spells each by its [`FeedbackEvent::name`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FeedbackEvent {
+    /// A signal: ⊕ or ⊖ at a verified (l₁) level, ⊘ or ∅ at a supervised (l₂) one.
+    Signal(Signal),
     /// The human granted a gated-exploration request for a higher level.
     Grant,
     /// The human refused a gated-exploration request for a higher level.
@@ -240,40 +238,94 @@ pub enum Signal {
     Withdraw,
 }
 
-impl Signal {
-    /// Every signal, in the order of the metrics files.
-    pub const ALL: [Signal; 7] = [
-        Signal::Approve,
-        Signal::Disapprove,
-        Signal::Override,
-        Signal::None,
-        Signal::Grant,
-        Signal::Refuse,
-        Signal::Withdraw,
+impl FeedbackEvent {
+    /// Every event, in the order of the metrics files.
+    pub const ALL: [FeedbackEvent; 7] = [
+        FeedbackEvent::Signal(Signal::Approve),
+        FeedbackEvent::Signal(Signal::Disapprove),
+        FeedbackEvent::Signal(Signal::Override),
+        FeedbackEvent::Signal(Signal::None),
+        FeedbackEvent::Grant,
+        FeedbackEvent::Refuse,
+        FeedbackEvent::Withdraw,
     ];
 
-    /// The CSV name (`approve`, …).
+    /// The CSV name (`approve`, …; a signal's is [`Signal::name`]).
     pub fn name(self) -> &'static str {
         match self {
-            Signal::Approve => "approve",
-            Signal::Disapprove => "disapprove",
-            Signal::Override => "override",
-            Signal::None => "none",
-            Signal::Grant => "grant",
-            Signal::Refuse => "refuse",
-            Signal::Withdraw => "withdraw",
+            FeedbackEvent::Signal(s) => s.name(),
+            FeedbackEvent::Grant => "grant",
+            FeedbackEvent::Refuse => "refuse",
+            FeedbackEvent::Withdraw => "withdraw",
         }
     }
 
-    /// The position in [`Signal::ALL`].
+    /// The position in [`FeedbackEvent::ALL`].
     pub fn index(self) -> usize {
-        self as usize
+        match self {
+            FeedbackEvent::Signal(Signal::Approve) => 0,
+            FeedbackEvent::Signal(Signal::Disapprove) => 1,
+            FeedbackEvent::Signal(Signal::Override) => 2,
+            FeedbackEvent::Signal(Signal::None) => 3,
+            FeedbackEvent::Grant => 4,
+            FeedbackEvent::Refuse => 5,
+            FeedbackEvent::Withdraw => 6,
+        }
+    }
+
+    /// The event called `name` (see [`FeedbackEvent::name`]).
+    pub fn from_name(name: &str) -> Option<FeedbackEvent> {
+        FeedbackEvent::ALL.into_iter().find(|e| e.name() == name)
     }
 }
 
-impl fmt::Display for Signal {
+impl From<Signal> for FeedbackEvent {
+    fn from(signal: Signal) -> FeedbackEvent {
+        FeedbackEvent::Signal(signal)
+    }
+}
+
+/// In [`FeedbackEvent::ALL`]'s order, the order of the metrics files.
+impl Ord for FeedbackEvent {
+    fn cmp(&self, other: &FeedbackEvent) -> std::cmp::Ordering {
+        self.index().cmp(&other.index())
+    }
+}
+
+impl PartialOrd for FeedbackEvent {
+    fn partial_cmp(&self, other: &FeedbackEvent) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl fmt::Display for FeedbackEvent {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+impl Serialize for FeedbackEvent {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for FeedbackEvent {
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<FeedbackEvent, D::Error> {
+        const NAMES: [&str; 7] = [
+            "approve",
+            "disapprove",
+            "override",
+            "none",
+            "grant",
+            "refuse",
+            "withdraw",
+        ];
+        let name = <std::borrow::Cow<'de, str>>::deserialize(deserializer)?;
+        FeedbackEvent::from_name(&name)
+            .ok_or_else(|| serde::de::Error::unknown_variant(&name, &NAMES))
     }
 }
 
@@ -293,7 +345,7 @@ pub struct FeedbackRow {
     /// The level's name at which the action was taken (or requested).
     pub level: String,
     /// What happened.
-    pub signal: Signal,
+    pub signal: FeedbackEvent,
 }
 
 impl FeedbackRow {
@@ -392,7 +444,7 @@ mod tests {
             state: "s".into(),
             action: "a".into(),
             level: "none".into(),
-            signal: Signal::None,
+            signal: FeedbackEvent::Signal(Signal::None),
         };
         assert_eq!(serde_header(&f), FeedbackRow::HEADER);
         let p = PolicyRow {
@@ -418,15 +470,49 @@ mod tests {
             assert_eq!(text.trim_end(), s.name());
             assert_eq!(Subset::ALL[s.index()], s);
         }
-        for s in Signal::ALL {
+        for s in FeedbackEvent::ALL {
             let mut w = csv::WriterBuilder::new()
                 .has_headers(false)
                 .from_writer(Vec::new());
             w.serialize([s]).unwrap();
             let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
             assert_eq!(text.trim_end(), s.name());
-            assert_eq!(Signal::ALL[s.index()], s);
+            assert_eq!(FeedbackEvent::ALL[s.index()], s);
+            let mut r = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .from_reader(text.as_bytes());
+            let back: [FeedbackEvent; 1] = r.deserialize().next().unwrap().unwrap();
+            assert_eq!(back, [s]);
         }
+        // Every signal of the model has its event, spelt as the model spells it.
+        for s in Signal::ALL {
+            assert_eq!(FeedbackEvent::from(s).name(), s.name());
+        }
+        let sorted = {
+            let mut all = FeedbackEvent::ALL;
+            all.sort();
+            all
+        };
+        assert_eq!(sorted, FeedbackEvent::ALL);
+    }
+
+    #[test]
+    fn an_unknown_event_is_refused_naming_the_known_ones() {
+        let mut r = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_reader("approve,okay\n".as_bytes());
+        let err = r
+            .deserialize::<(FeedbackEvent, FeedbackEvent)>()
+            .next()
+            .unwrap()
+            .unwrap_err();
+        assert!(
+            err.to_string().contains(
+                "unknown variant `okay`, expected one of `approve`, `disapprove`, `override`, \
+                 `none`, `grant`, `refuse`, `withdraw`"
+            ),
+            "{err}"
+        );
     }
 
     #[test]

@@ -4,11 +4,12 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use cas_feedback::Signal;
 use cas_report::{
-    ActionsPerLevelRow, AggregateOptions, COMPARE_TABLE, CompareRun, EpisodeRow, FeedbackRow,
-    LevelOptimalityRow, MissingReason, MissingTrial, PaperReference, PolicyRow, ReportError,
-    RunSettings, Signal, Subset, TrialWriter, aggregate, aggregate_with, compare, plot, summarize,
-    trial_dir_name,
+    ActionsPerLevelRow, AggregateOptions, COMPARE_TABLE, CompareRun, EpisodeRow, FeedbackEvent,
+    FeedbackRow, LevelOptimalityRow, MissingReason, MissingTrial, PaperReference, PolicyRow,
+    ReportError, RunSettings, Subset, TrialWriter, aggregate, aggregate_with, compare, plot,
+    summarize, trial_dir_name,
 };
 
 const LEVELS: [&str; 4] = ["none", "verified", "supervised", "unsupervised"];
@@ -170,7 +171,7 @@ fn write_trial(trials: &Path, t: u32, with_coords: bool) {
             .unwrap();
         }
         let mut step = 0;
-        let mut event = |signal: Signal, level: &str, w: &mut TrialWriter| {
+        let mut event = |signal: FeedbackEvent, level: &str, w: &mut TrialWriter| {
             w.feedback(&FeedbackRow {
                 trial: t,
                 episode: e as u32,
@@ -184,10 +185,10 @@ fn write_trial(trials: &Path, t: u32, with_coords: bool) {
             step += 1;
         };
         for (signal, count, level) in [
-            (Signal::Approve, a, "verified"),
-            (Signal::Disapprove, d, "verified"),
-            (Signal::Override, o, "supervised"),
-            (Signal::None, n, "supervised"),
+            (FeedbackEvent::Signal(Signal::Approve), a, "verified"),
+            (FeedbackEvent::Signal(Signal::Disapprove), d, "verified"),
+            (FeedbackEvent::Signal(Signal::Override), o, "supervised"),
+            (FeedbackEvent::Signal(Signal::None), n, "supervised"),
         ] {
             for _ in 0..count {
                 event(signal, level, &mut w);
@@ -195,10 +196,10 @@ fn write_trial(trials: &Path, t: u32, with_coords: bool) {
         }
         // Gated-exploration answers: only in feedback.csv.
         if (t, e) == (0, 0) {
-            event(Signal::Grant, "supervised", &mut w);
+            event(FeedbackEvent::Grant, "supervised", &mut w);
         }
         if (t, e) == (1, 2) {
-            event(Signal::Refuse, "unsupervised", &mut w);
+            event(FeedbackEvent::Refuse, "unsupervised", &mut w);
         }
     }
     for e in [0, 4] {
@@ -274,7 +275,7 @@ fn aggregate_gives_the_hand_computed_means_and_standard_errors() {
         assert_eq!(row.n, 3);
     }
     // By type, at the last episode: approve 4,4,3; none 3,1,0; grant 1,0,0; refuse 0,1,0.
-    let by_type = |signal: Signal| {
+    let by_type = |signal: FeedbackEvent| {
         agg.metrics
             .cumulative_signals_by_type
             .iter()
@@ -282,23 +283,29 @@ fn aggregate_gives_the_hand_computed_means_and_standard_errors() {
             .unwrap()
             .clone()
     };
-    assert!(close(by_type(Signal::Approve).mean, 11.0 / 3.0));
-    assert!(close(by_type(Signal::None).mean, 4.0 / 3.0));
-    assert!(close(by_type(Signal::Grant).mean, 1.0 / 3.0));
-    assert!(close(by_type(Signal::Refuse).mean, 1.0 / 3.0));
-    assert!(close(by_type(Signal::Refuse).stderr, 1.0 / 3.0));
+    assert!(close(
+        by_type(FeedbackEvent::Signal(Signal::Approve)).mean,
+        11.0 / 3.0
+    ));
+    assert!(close(
+        by_type(FeedbackEvent::Signal(Signal::None)).mean,
+        4.0 / 3.0
+    ));
+    assert!(close(by_type(FeedbackEvent::Grant).mean, 1.0 / 3.0));
+    assert!(close(by_type(FeedbackEvent::Refuse).mean, 1.0 / 3.0));
+    assert!(close(by_type(FeedbackEvent::Refuse).stderr, 1.0 / 3.0));
     let types = read(&run.join("metrics/cumulative_signals_by_type.csv"));
     assert!(
         types.starts_with("episode,signal,mean,stderr,n\n0,approve,2.0,"),
         "{types}"
     );
-    assert_eq!(types.lines().count(), 1 + 5 * Signal::ALL.len());
+    assert_eq!(types.lines().count(), 1 + 5 * FeedbackEvent::ALL.len());
     // All four signals: the ⊕⊖⊘ count plus ∅, per trial, then averaged.
     let last =
         |rows: &[cas_report::EpisodeStat]| rows.iter().find(|r| r.episode == 4).unwrap().mean;
     assert!(close(
         last(&agg.metrics.cumulative_signals_all),
-        last(&agg.metrics.cumulative_signals) + by_type(Signal::None).mean
+        last(&agg.metrics.cumulative_signals) + by_type(FeedbackEvent::Signal(Signal::None)).mean
     ));
 
     // Percent of actions, episode 0: trials 25/50/0/25, 0/50/0/50, 25/25/25/25 → every
@@ -983,7 +990,7 @@ fn long_run(n: u32) -> (tempfile::TempDir, PathBuf) {
             state: "a".into(),
             action: "go".into(),
             level: "verified".into(),
-            signal: Signal::Approve,
+            signal: FeedbackEvent::Signal(Signal::Approve),
         })
         .unwrap();
     }

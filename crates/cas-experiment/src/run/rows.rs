@@ -4,9 +4,10 @@
 use cas_agent::{EpisodeLog, Plan};
 use cas_autonomy::{Level, Levels};
 use cas_domain::{DomainModel, StateId};
+use cas_feedback::Signal;
 use cas_report::{
-    ActionsPerLevelRow, EpisodeRow, FeedbackRow, LevelOptimalityRow, PolicyRow, ReportError,
-    TrialWriter,
+    ActionsPerLevelRow, EpisodeRow, FeedbackEvent, FeedbackRow, LevelOptimalityRow, PolicyRow,
+    ReportError, TrialWriter,
 };
 
 use super::judge::EpisodeVerdict;
@@ -99,16 +100,6 @@ impl TrialSink for TrialRows {
     }
 }
 
-/// The report's name of a feedback signal.
-fn report_signal(s: cas_feedback::Signal) -> cas_report::Signal {
-    match s {
-        cas_feedback::Signal::Approve => cas_report::Signal::Approve,
-        cas_feedback::Signal::Disapprove => cas_report::Signal::Disapprove,
-        cas_feedback::Signal::Override => cas_report::Signal::Override,
-        cas_feedback::Signal::None => cas_report::Signal::None,
-    }
-}
-
 /// The plan's action and level in every state at the start level, as `policy.csv` rows (with
 /// the state's grid cell where the domain has one).
 pub(super) fn policy_rows(
@@ -169,19 +160,19 @@ pub(super) fn episode_rows(
         if let Some((level, granted)) = step.permission {
             perms += 1;
             let signal = if granted {
-                cas_report::Signal::Grant
+                FeedbackEvent::Grant
             } else {
-                cas_report::Signal::Refuse
+                FeedbackEvent::Refuse
             };
             sink.feedback(&row(level, signal))?;
         }
         if let Some(sigma) = step.signal {
-            let signal = report_signal(sigma);
+            let signal = FeedbackEvent::Signal(sigma);
             counts[signal.index()] += 1;
             sink.feedback(&row(step.level, signal))?;
         }
         if step.withdrawn {
-            sink.feedback(&row(step.level, cas_report::Signal::Withdraw))?;
+            sink.feedback(&row(step.level, FeedbackEvent::Withdraw))?;
         }
     }
     // Requests made after execution (the authors' update) are logged at step = steps.
@@ -194,9 +185,9 @@ pub(super) fn episode_rows(
             action: dm.action_name(req.action).to_string(),
             level: levels.name(req.level).to_string(),
             signal: if req.granted {
-                cas_report::Signal::Grant
+                FeedbackEvent::Grant
             } else {
-                cas_report::Signal::Refuse
+                FeedbackEvent::Refuse
             },
         })?;
     }
@@ -209,10 +200,10 @@ pub(super) fn episode_rows(
         realised_cost: log.realised_cost,
         steps: log.steps.len() as u64,
         truncated: log.truncated,
-        signals_approve: counts[cas_report::Signal::Approve.index()],
-        signals_disapprove: counts[cas_report::Signal::Disapprove.index()],
-        signals_override: counts[cas_report::Signal::Override.index()],
-        signals_none: counts[cas_report::Signal::None.index()],
+        signals_approve: counts[FeedbackEvent::Signal(Signal::Approve).index()],
+        signals_disapprove: counts[FeedbackEvent::Signal(Signal::Disapprove).index()],
+        signals_override: counts[FeedbackEvent::Signal(Signal::Override).index()],
+        signals_none: counts[FeedbackEvent::Signal(Signal::None).index()],
         competence_cost: Some(verdict.competence_cost),
         steps_at_competence: Some(verdict.steps_at_competence),
     };

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use super::note::write_note;
 use super::paper::PaperReference;
 use crate::Aggregate;
-use crate::rows::Signal;
+use crate::rows::FeedbackEvent;
 use crate::settings::RunSettings;
 use crate::stats::pm;
 
@@ -39,7 +39,7 @@ pub(super) fn write_signals(
     }
     let _ = writeln!(s, "\n| Signal | Cumulative at episode {last} |");
     let _ = writeln!(s, "|--------|------:|");
-    for signal in Signal::ALL {
+    for signal in FeedbackEvent::ALL {
         if let Some(r) = m
             .cumulative_signals_by_type
             .iter()
