@@ -10,6 +10,7 @@ use cas_feedback::{FeedbackProfile, HumanCost, HumanTransition};
 use cas_solver::{
     Solution, SolveCache, SolverConfig, SparseSsp, WarmStart, solve_cached, solve_warm,
 };
+use serde::Serialize;
 
 use crate::AgentError;
 
@@ -245,18 +246,20 @@ pub enum Compilation {
     Updated,
 }
 
-/// Wall-clock seconds of every solve an agent ran, by kind. For speed reports only: timings
-/// never enter an [`crate::EpisodeLog`], so logs stay reproducible.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct SolveTimes {
+/// The solves an agent ran, by kind: for each kind a `T`, by default the wall-clock seconds of
+/// every such solve (what [`crate::Agent::solve_times`] measures); a report summarises each kind
+/// into another `T` with [`SolveTimes::map`]. For speed reports only: timings never enter an
+/// [`crate::EpisodeLog`], so logs stay reproducible.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SolveTimes<T = Vec<f64>> {
     /// Episode-start solves warm-started from the last solution for the same goals: the
     /// per-episode re-solve.
-    pub warm: Vec<f64>,
+    pub warm: T,
     /// Episode-start solves without a usable hint (the first episode for a goal).
-    pub cold: Vec<f64>,
+    pub cold: T,
     /// Re-plans within an episode after a ⊖ or ⊘ (warm-started; the episode's model with the
     /// changed states' rows compiled anew).
-    pub replan: Vec<f64>,
+    pub replan: T,
 }
 
 impl SolveTimes {
@@ -265,6 +268,17 @@ impl SolveTimes {
         self.warm.extend_from_slice(&other.warm);
         self.cold.extend_from_slice(&other.cold);
         self.replan.extend_from_slice(&other.replan);
+    }
+}
+
+impl<T> SolveTimes<T> {
+    /// `f` of each kind, kinds kept apart.
+    pub fn map<U>(&self, mut f: impl FnMut(&T) -> U) -> SolveTimes<U> {
+        SolveTimes {
+            warm: f(&self.warm),
+            cold: f(&self.cold),
+            replan: f(&self.replan),
+        }
     }
 }
 

@@ -35,7 +35,7 @@ pub use domain::{DomainKind, Picture, RegisterError, Task, TaskChoice, TaskDomai
 pub use inspect::{Inspection, Lambda, SolveReport, inspect, solve_domain};
 pub use progress::ProgressMode;
 pub use run::{
-    RunError, RunMode, RunOptions, RunStatus, RunSummary, SimulatedHuman, SolveMs, SolveTimings,
+    RunError, RunMode, RunOptions, RunStatus, RunSummary, SimulatedHuman, SolveTimeStats,
     TrialRows, TrialSeeds, TrialSink, agent_config, level_table, plan, run,
 };
 pub use rundir::{GitInfo, Provenance};

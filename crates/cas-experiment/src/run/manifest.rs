@@ -4,12 +4,13 @@
 use std::fs;
 use std::path::Path;
 
+use cas_agent::SolveTimes;
 use cas_report::trial_dir_name;
 use serde::Serialize;
 
 use super::options::{RunError, RunOptions};
 use super::seeds::TrialSeeds;
-use super::timings::SolveTimings;
+use super::timings::SolveTimeStats;
 use crate::rundir::{self, GitInfo, RunStatus};
 use crate::spec::{ExperimentSpec, LoadedSpec, SpecOrigin};
 
@@ -47,7 +48,7 @@ pub(super) struct Manifest<'a> {
     /// Per-solve wall times over all trials run, in ms (trials run in parallel, so they include
     /// contention between them).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub(super) solve_ms: Option<SolveTimings>,
+    pub(super) solve_ms: Option<SolveTimes<Option<SolveTimeStats>>>,
 }
 
 impl<'a> Manifest<'a> {

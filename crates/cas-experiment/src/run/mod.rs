@@ -41,7 +41,7 @@ pub(crate) use self::prepare::default_out;
 use self::prepare::prepare_run;
 pub use self::rows::{TrialRows, TrialSink};
 pub use self::seeds::{AGENT_STREAM, HUMAN_STREAM, STREAMS_PER_TRIAL, TASK_STREAM, TrialSeeds};
-pub use self::timings::{SolveMs, SolveTimings};
+pub use self::timings::SolveTimeStats;
 pub use self::trial::{SimulatedHuman, agent_config};
 use self::trial::{TrialContext, TrialOutcome, run_trial};
 use crate::progress::Progress;
@@ -96,7 +96,7 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
             wall_seconds: t0.elapsed().as_secs_f64(),
             trial_seconds: Vec::new(),
             mean_episode_seconds: 0.0,
-            solve_timings: SolveTimings::default(),
+            solve_times: SolveTimes::default(),
             trials_run: Vec::new(),
             trials_skipped: Vec::new(),
         });
@@ -185,18 +185,18 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
     let mut failures = Vec::new();
     let mut trial_seconds = Vec::new();
     let mut episode_seconds = 0.0;
-    let mut solve_times = SolveTimes::default();
+    let mut measured: SolveTimes = SolveTimes::default();
     for o in outcomes {
         match o {
             Ok(t) => {
                 trial_seconds.push(t.seconds);
                 episode_seconds += t.episode_seconds;
-                solve_times.extend(&t.solve_times);
+                measured.extend(&t.solve_times);
             }
             Err(e) => failures.push(e),
         }
     }
-    let solve_timings = SolveTimings::of(&solve_times);
+    let solve_times = measured.map(|seconds| SolveTimeStats::of(seconds));
     let mean_episode_seconds = episode_seconds
         / (todo.len().saturating_sub(failures.len()).max(1) as f64)
         / f64::from(spec.episodes);
@@ -230,10 +230,10 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
         manifest.finish(RunStatus::Complete, wall_seconds);
         manifest.trial_wall_seconds = trial_seconds.clone();
         manifest.mean_episode_seconds = Some(mean_episode_seconds);
-        manifest.solve_ms = Some(solve_timings.clone());
+        manifest.solve_ms = Some(solve_times.clone());
         manifest.write(run_dir)?;
     }
-    let warm_line = solve_timings.warm.as_ref().map_or_else(String::new, |w| {
+    let warm_line = solve_times.warm.as_ref().map_or_else(String::new, |w| {
         format!(
             "; warm re-solve median {:.2} ms over {} solves",
             w.median, w.count
@@ -253,7 +253,7 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
         wall_seconds,
         trial_seconds,
         mean_episode_seconds,
-        solve_timings,
+        solve_times,
         trials_run: todo,
         trials_skipped: skipped,
     })

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use cas_agent::AgentError;
 use cas_report::ReportError;
 
-use super::timings::SolveTimings;
+use cas_agent::SolveTimes;
+
+use super::timings::SolveTimeStats;
 use crate::progress::ProgressMode;
 use crate::rundir::{Provenance, RunDirError};
 use crate::spec::{ExperimentSpec, SpecError};
@@ -201,7 +203,7 @@ pub struct RunSummary {
     /// Mean wall-clock seconds per episode (planning, acting, metrics), over the trials run.
     pub mean_episode_seconds: f64,
     /// Wall-clock statistics of the solves of the trials run (as in `manifest.json`).
-    pub solve_timings: SolveTimings,
+    pub solve_times: SolveTimes<Option<SolveTimeStats>>,
     /// The trials this process ran.
     pub trials_run: Vec<u32>,
     /// The trials a resumed run found done and kept.

@@ -1,13 +1,14 @@
-//! Wall-clock statistics of a run's solves, for `manifest.json` only (timings are never part of
+//! Wall-clock statistics of a run's solves ([`cas_agent::SolveTimes`] by kind), for
+//! `manifest.json` only (timings are never part of
 //! the reproducible outputs).
 
-use cas_agent::SolveTimes;
 use serde::Serialize;
 
-/// Wall-clock statistics of one kind of solve, in milliseconds (manifest only: timings are
-/// never part of the reproducible outputs).
+/// Wall-clock statistics of one kind of solve, in milliseconds: a run's solves are
+/// `cas_agent::SolveTimes<Option<SolveTimeStats>>`, `manifest.json`'s `solve_ms` (manifest only:
+/// timings are never part of the reproducible outputs).
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SolveMs {
+pub struct SolveTimeStats {
     /// Number of solves.
     pub count: usize,
     /// Fastest.
@@ -22,9 +23,9 @@ pub struct SolveMs {
     pub max: f64,
 }
 
-impl SolveMs {
+impl SolveTimeStats {
     /// The statistics of `seconds`, `None` if there are none.
-    pub fn of(seconds: &[f64]) -> Option<SolveMs> {
+    pub fn of(seconds: &[f64]) -> Option<SolveTimeStats> {
         if seconds.is_empty() {
             return None;
         }
@@ -32,7 +33,7 @@ impl SolveMs {
         ms.sort_by(f64::total_cmp);
         let n = ms.len();
         let rank = |q: f64| ms[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
-        Some(SolveMs {
+        Some(SolveTimeStats {
             count: n,
             min: ms[0],
             median: ms[n / 2],
@@ -43,41 +44,38 @@ impl SolveMs {
     }
 }
 
-/// The solve timings of a run, by kind (see [`SolveTimes`]).
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct SolveTimings {
-    /// Episode-start solves warm-started from the previous episode: the per-episode re-solve.
-    pub warm: Option<SolveMs>,
-    /// Episode-start solves without a hint (first episode, new goal).
-    pub cold: Option<SolveMs>,
-    /// Re-plans after a ⊖ or ⊘.
-    pub replan: Option<SolveMs>,
-}
-
-impl SolveTimings {
-    /// Summarises every solve in `times`.
-    pub fn of(times: &SolveTimes) -> SolveTimings {
-        SolveTimings {
-            warm: SolveMs::of(&times.warm),
-            cold: SolveMs::of(&times.cold),
-            replan: SolveMs::of(&times.replan),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use cas_agent::SolveTimes;
+
     use super::*;
 
     #[test]
     fn solve_statistics_are_order_statistics_in_ms() {
-        assert_eq!(SolveMs::of(&[]), None);
-        let s = SolveMs::of(&[0.004, 0.001, 0.003, 0.002]).unwrap();
+        assert_eq!(SolveTimeStats::of(&[]), None);
+        let s = SolveTimeStats::of(&[0.004, 0.001, 0.003, 0.002]).unwrap();
         assert_eq!(s.count, 4);
         assert_eq!((s.min, s.median, s.max), (1.0, 3.0, 4.0));
         assert!((s.mean - 2.5).abs() < 1e-12);
         assert_eq!(s.p90, 4.0);
         let ten: Vec<f64> = (1..=10).map(|k| f64::from(k) / 1e3).collect();
-        assert_eq!(SolveMs::of(&ten).unwrap().p90, 9.0);
+        assert_eq!(SolveTimeStats::of(&ten).unwrap().p90, 9.0);
+    }
+
+    /// `manifest.json`'s `solve_ms`: one object per kind, `null` for a kind without a solve.
+    #[test]
+    fn the_manifest_spells_each_kind_and_statistic() {
+        let measured = SolveTimes {
+            warm: vec![0.002, 0.001],
+            cold: Vec::new(),
+            replan: vec![0.004],
+        };
+        let stats = measured.map(|seconds| SolveTimeStats::of(seconds));
+        assert_eq!(
+            serde_json::to_string(&stats).unwrap(),
+            "{\"warm\":{\"count\":2,\"min\":1.0,\"median\":2.0,\"mean\":1.5,\"p90\":2.0,\"max\":2.0},\
+             \"cold\":null,\
+             \"replan\":{\"count\":1,\"min\":4.0,\"median\":4.0,\"mean\":4.0,\"p90\":4.0,\"max\":4.0}}"
+        );
     }
 }
