@@ -10,3 +10,4 @@ mod ron_files;
 mod solver;
 mod solver_layers;
 mod storm_example;
+mod workspace;
