@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 use cas_autonomy::{AutonomyProfile, KappaClasses, Level, LevelSet, Mode};
 use cas_compose::OverrideEffect;
 use cas_domain::{ActionId, Ssp, StateId, Successor};
-use cas_feedback::{FeedbackEstimator, Human, Signal};
+use cas_feedback::{FeedbackEstimator, Human, Signal, Takeover};
 use rand::{Rng, RngExt};
 
 use crate::episode::{EpisodeLog, Step};
@@ -276,8 +276,13 @@ impl Agent {
             let mut stopped = false;
             let mut signal = None;
             succ.clear();
+            let mut takeover = None;
             match mode {
-                Mode::Manual => world.human_transition.successors(dm, r, &mut succ),
+                Mode::Manual => {
+                    let choice = human.take_over(s, a, level, None);
+                    halted(human)?;
+                    takeover = Some(take_over(world, s, a, r, choice, &mut succ)?);
+                }
                 Mode::Unsupervised => succ.extend_from_slice(dm.row_successors(r)),
                 Mode::Verified | Mode::Supervised => {
                     let draw = rng.random::<f64>();
@@ -305,7 +310,9 @@ impl Agent {
                             stopped = true;
                             match world.cas_config.override_effect {
                                 OverrideEffect::HumanTakesOver => {
-                                    world.human_transition.successors(dm, r, &mut succ)
+                                    let choice = human.take_over(s, a, level, Some(sigma));
+                                    halted(human)?;
+                                    takeover = Some(take_over(world, s, a, r, choice, &mut succ)?);
                                 }
                                 OverrideEffect::StopInPlace => succ.push(Successor::new(s, 1.0)),
                             }
@@ -314,10 +321,18 @@ impl Agent {
                 }
             }
             // What this step cost given the signal actually received (C̄ holds its
-            // expectation under λ̂); the same as C̄ when no signal has a cost.
+            // expectation under λ̂); the same as C̄ when no signal has a cost. When the human
+            // did another action b, the step cost what was executed: C(s, b) with μ and ρ of
+            // the level acted at, i.e. C̄(s̄, (b, level)) with ρ of the signal received; the
+            // realised cost must be that of the world's actual path, not of a plan that was
+            // not followed. λ̂ still learns the signal about the agent's action `a`.
+            let executed = match takeover {
+                Some(Takeover::Act(b)) => b,
+                _ => a,
+            };
             let cost = cas
-                .step_cost(s_bar, a, level, signal)
-                .expect("the plan's action is applicable and the executed level is a level");
+                .step_cost(s_bar, executed, level, signal)
+                .expect("the executed action is applicable and the executed level is a level");
             let next = pick(&succ, rng.random::<f64>());
             // The human, having stopped the agent, may also take the level away (two-way κ).
             let withdrawn = match signal {
@@ -340,6 +355,7 @@ impl Agent {
                 signal,
                 permission,
                 withdrawn,
+                takeover,
                 cost,
                 next_state: next,
             });
@@ -369,6 +385,35 @@ impl Agent {
         }
         Ok(log)
     }
+}
+
+/// The successors of the human's takeover `choice` in `s` (row `r` is the agent's planned
+/// action `a`) into `succ`: τ(s, a, ·) when the human handles it, T(s, b, ·) when they did
+/// action b. Returns the choice, to be logged with the step.
+///
+/// # Errors
+/// [`AgentError::TakeoverAction`] if b is not applicable in `s`.
+fn take_over(
+    world: &World,
+    s: StateId,
+    a: ActionId,
+    r: usize,
+    choice: Takeover,
+    succ: &mut Vec<Successor>,
+) -> Result<Takeover, AgentError> {
+    let dm = world.domain;
+    match choice {
+        Takeover::HandleIt => world.human_transition.successors(dm, r, succ),
+        Takeover::Act(b) => {
+            let row = dm.row_of(s, b).ok_or(AgentError::TakeoverAction {
+                state: s,
+                planned: a,
+                chosen: b,
+            })?;
+            succ.extend_from_slice(dm.row_successors(row));
+        }
+    }
+    Ok(choice)
 }
 
 /// [`AgentError::Halted`] if the human asked to halt the episode.

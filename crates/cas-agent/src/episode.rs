@@ -4,7 +4,7 @@
 
 use cas_autonomy::{Level, LevelSet};
 use cas_domain::{ActionId, StateId};
-use cas_feedback::Signal;
+use cas_feedback::{Signal, Takeover};
 
 use crate::plan::{Compilation, Plan};
 
@@ -29,11 +29,29 @@ pub struct Step {
     /// Whether the human, having stopped the step (⊖ or ⊘), withdrew `level` from κ(s, a)
     /// ([`Human::withdraw`](cas_feedback::Human::withdraw)).
     pub withdrawn: bool,
+    /// What the human did when they acted instead of the agent (at a manual level, and after
+    /// an override whose effect is that the human takes over): handled it (τ) or did an
+    /// action, which may differ from `action`; `None` when the agent acted or was stopped in
+    /// place.
+    pub takeover: Option<Takeover>,
     /// The step's cost: C̄(s̄, (a, level)) with the expected signal cost replaced by the cost
-    /// of the signal received (`HumanCost::signal_cost`; C̄ itself when no signal has a cost).
+    /// of the signal received (`HumanCost::signal_cost`; C̄ itself when no signal has a cost),
+    /// where a is the action executed: [`Step::executed`].
     pub cost: f64,
     /// The domain state the step led to.
     pub next_state: StateId,
+}
+
+impl Step {
+    /// The domain action that was executed: the human's when they took over with an action,
+    /// else the planned `action` (also when the human handled it by τ, whose successors are
+    /// τ(s, action, ·)).
+    pub fn executed(&self) -> ActionId {
+        match self.takeover {
+            Some(Takeover::Act(b)) => b,
+            _ => self.action,
+        }
+    }
 }
 
 /// A change of κ(s, a) made during an episode (a grant by gated exploration, or the authors'

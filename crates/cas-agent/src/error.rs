@@ -100,6 +100,20 @@ pub enum AgentError {
         /// Its domain state.
         domain_state: StateId,
     },
+    /// The human, taking over, chose an action that is not applicable in the state (or not an
+    /// action of the domain at all) ([`cas_feedback::Human::take_over`]).
+    #[error(
+        "the human took over in state {state} (the agent had planned action {planned}) and \
+         chose action {chosen}, which is not applicable there"
+    )]
+    TakeoverAction {
+        /// The domain state.
+        state: StateId,
+        /// The action the agent had planned.
+        planned: ActionId,
+        /// The action the human chose.
+        chosen: ActionId,
+    },
     /// The human halted the episode ([`crate::Observer::halt`]: an operator quit, or a
     /// replayed log had no answer and its fallback is to stop). κ and λ̂ keep every answer
     /// given before the halt.

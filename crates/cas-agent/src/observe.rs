@@ -14,7 +14,7 @@
 
 use cas_autonomy::{AutonomyProfile, Level};
 use cas_domain::{ActionId, StateId};
-use cas_feedback::{FeedbackProfile, Human, HumanTruth, Signal};
+use cas_feedback::{FeedbackProfile, Human, HumanTruth, Signal, Takeover};
 
 use crate::episode::Step;
 use crate::plan::Plan;
@@ -47,7 +47,8 @@ pub struct StepStart {
 
 /// Hooks called by [`crate::Agent::run_episode_observed`], in this order per episode:
 /// `episode_started`; per step `step_started`, any [`Human::permit`] of gated exploration,
-/// `acting`, any [`Human::feedback`], `step_finished`; then, under the authors' κ update,
+/// `acting`, any [`Human::feedback`], any [`Human::take_over`], any [`Human::withdraw`],
+/// `step_finished`; then, under the authors' κ update,
 /// `kappa_update_started` and its [`Human::permit`] calls. [`Observer::halt`] is asked after
 /// every hook and every answer.
 pub trait Observer {
@@ -112,6 +113,16 @@ impl Human for Unobserved<'_> {
 
     fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
         self.0.withdraw(s, a, level, signal)
+    }
+
+    fn take_over(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        signal: Option<Signal>,
+    ) -> Takeover {
+        self.0.take_over(s, a, level, signal)
     }
 }
 

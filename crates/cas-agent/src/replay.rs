@@ -15,12 +15,19 @@
 //!
 //! The episode and step of a record are therefore not used for matching; they stay in the log
 //! for analysis.
+//!
+//! # Takeovers
+//! A takeover (what the person did instead of the agent) is matched like any question; the
+//! state it led to is not replayed but sampled again with the agent's draw, which under the
+//! same seed is the same state. A log older than version 4 has no takeover records because a
+//! person then could only hand the step to τ, so for such a log a missing takeover is
+//! "handle it", not a fallback.
 
 use std::collections::{BTreeMap, VecDeque};
 
 use cas_autonomy::{Level, Levels, Mode};
 use cas_domain::{ActionId, DomainModel, StateId};
-use cas_feedback::{Human, HumanTruth, Signal};
+use cas_feedback::{Human, HumanTruth, Signal, Takeover};
 
 use crate::feedback_log::{Answer, AnswerKind, FeedbackLog, LogError};
 use crate::observe::Observer;
@@ -55,6 +62,8 @@ pub struct ReplayHuman<'a> {
     halt: Option<String>,
     replayed: usize,
     fallbacks: usize,
+    /// Whether the log records takeovers (a record of version 4 or later).
+    records_takeovers: bool,
 }
 
 impl<'a> ReplayHuman<'a> {
@@ -76,6 +85,7 @@ impl<'a> ReplayHuman<'a> {
                 .or_default()
                 .push_back(r.answer);
         }
+        let records_takeovers = log.records.iter().any(|r| r.record.v >= 4);
         Ok(ReplayHuman {
             dm,
             levels,
@@ -86,6 +96,7 @@ impl<'a> ReplayHuman<'a> {
             halt: None,
             replayed: 0,
             fallbacks: 0,
+            records_takeovers,
         })
     }
 
@@ -121,6 +132,7 @@ impl<'a> ReplayHuman<'a> {
             AnswerKind::Signal => "signal",
             AnswerKind::Permission => "permission answer",
             AnswerKind::Withdrawal => "withdrawal answer",
+            AnswerKind::Takeover => "takeover",
         };
         self.halt = Some(format!(
             "the feedback log {} has no {what} for action `{}` in state `{}` at level `{}` \
@@ -192,6 +204,32 @@ impl Human for ReplayHuman<'_> {
             }
             Fallback::Simulated(truth) => truth.withdraw(s, a, level, signal),
             Fallback::Fixed { grant, .. } => !*grant,
+        }
+    }
+
+    fn take_over(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        signal: Option<Signal>,
+    ) -> Takeover {
+        let q = (s, a, level, AnswerKind::Takeover);
+        if !self.records_takeovers {
+            // Not an answer from the log and not the fallback's: the only takeover there was.
+            return Takeover::HandleIt;
+        }
+        if let Some(Answer::Takeover(choice, _)) = self.next(q) {
+            return choice;
+        }
+        match &mut self.fallback {
+            Fallback::Stop => {
+                self.stop(q);
+                Takeover::HandleIt
+            }
+            Fallback::Simulated(truth) => truth.take_over(s, a, level, signal),
+            // A fixed human hands every takeover to τ, as the simulated one does.
+            Fallback::Fixed { .. } => Takeover::HandleIt,
         }
     }
 }

@@ -5,7 +5,9 @@ use std::collections::VecDeque;
 use cas_autonomy::{AutonomyProfile, Level, LevelSet, Levels, SwitchCost};
 use cas_compose::{CasConfig, CostWeights, OverrideEffect};
 use cas_domain::{ActionId, DomainBuilder, DomainModel, FeatureSchema, StateId};
-use cas_feedback::{CountsEstimator, FeedbackEstimator, Human, HumanCost, HumanTransition, Signal};
+use cas_feedback::{
+    CountsEstimator, FeedbackEstimator, Human, HumanCost, HumanTransition, Signal, Takeover,
+};
 use cas_solver::{Method, SolverConfig};
 
 use crate::{AgentConfig, Exploration, World};
@@ -153,6 +155,38 @@ pub fn door_with_tau(override_effect: OverrideEffect) -> Fixture {
     parts(dm, tau, override_effect)
 }
 
+/// [`door_with_tau`] where the door also has `go`, to `yard` (a goal) at cost 20, so the
+/// agent always plans `open` there and a person taking over can choose `go` instead.
+pub fn door_with_choice(override_effect: OverrideEffect) -> Fixture {
+    let mut b = DomainBuilder::new("door", ["go", "open"], schema());
+    let floor = [("kind", "floor"), ("color", "none")];
+    let hall = b.add_state("hall", floor).unwrap();
+    let door = b
+        .add_state("door", [("kind", "door"), ("color", "blue")])
+        .unwrap();
+    let room = b.add_state("room", floor).unwrap();
+    let side = b.add_state("side", floor).unwrap();
+    let yard = b.add_state("yard", floor).unwrap();
+    b.add_action(hall, "go", 1.0, [(door, 1.0)]).unwrap();
+    b.add_action(door, "go", 20.0, [(yard, 1.0)]).unwrap();
+    b.add_action(door, "open", 1.0, [(room, 1.0)]).unwrap();
+    let dm = b.build(hall, [room, side, yard]).unwrap();
+    let open = dm.action_id("open").unwrap();
+    let tau = HumanTransition::explicit(&dm, |s, a| {
+        let r = dm.row_of(s, a).unwrap();
+        if s == door && a == open {
+            vec![(side, 1.0)]
+        } else {
+            dm.row_successors(r)
+                .iter()
+                .map(|x| (x.state, x.prob))
+                .collect()
+        }
+    })
+    .unwrap();
+    parts(dm, tau, override_effect)
+}
+
 /// A corridor of `n` floor states, `go` moves one step; the last is the goal.
 pub fn corridor(n: usize) -> Fixture {
     corridor_with_goals(n, &[n - 1])
@@ -208,6 +242,9 @@ pub struct ScriptedHuman {
     /// The answer to every withdrawal question (asked after each ⊖ or ⊘).
     pub withdraws: bool,
     pub withdraw_calls: Vec<(StateId, ActionId, Level, Signal)>,
+    /// The takeovers to give, in order; when they run out the human handles it (τ).
+    pub takeovers: VecDeque<Takeover>,
+    pub takeover_calls: Vec<(StateId, ActionId, Level, Option<Signal>)>,
 }
 
 impl ScriptedHuman {
@@ -236,5 +273,16 @@ impl Human for ScriptedHuman {
     fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
         self.withdraw_calls.push((s, a, level, signal));
         self.withdraws
+    }
+
+    fn take_over(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        signal: Option<Signal>,
+    ) -> Takeover {
+        self.takeover_calls.push((s, a, level, signal));
+        self.takeovers.pop_front().unwrap_or(Takeover::HandleIt)
     }
 }

@@ -219,6 +219,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             grants: w.grants,
             already_allowed: w.already_allowed,
             refusals: w.refusals,
+            handled: w.handled,
+            acted: w.acted,
         }),
         _ => None,
     };

@@ -125,10 +125,12 @@ fn session(dir: &Path) -> serde_json::Value {
 
 /// Answers every question by the script: approve the first verified question and disapprove
 /// the others, refuse every second permission question, withdraw the level after every second
-/// stop, otherwise
-/// the first key (approve, let it run, grant, take over). Returns the keys sent, in order.
-fn operate(tui: &mut Tui) -> Vec<char> {
+/// stop, hand every takeover to τ (`t`) except, when `act`, the first at level none, where it
+/// does an action other than the agent's plan; otherwise the first key (approve, let it run,
+/// grant). Returns the keys sent, in order, and the screen of the action chosen.
+fn operate(tui: &mut Tui, act: bool) -> (Vec<char>, Option<String>) {
     let mut sent = Vec::new();
+    let mut chosen = None;
     let (mut verified, mut permissions, mut stops) = (0, 0, 0);
     for n in 1.. {
         if !tui.wait_for(&format!("Question {n}:")) {
@@ -143,8 +145,14 @@ fn operate(tui: &mut Tui) -> Vec<char> {
         } else if screen.contains("[y] grant") {
             permissions += 1;
             if permissions % 2 == 0 { 'n' } else { 'y' }
-        } else if screen.contains("[t] take over") {
-            't'
+        } else if screen.contains("[t] handle it (τ)") {
+            match other_action(&screen) {
+                Some(k) if act && chosen.is_none() && screen.contains("no autonomy (none)") => {
+                    chosen = Some(screen.clone());
+                    k
+                }
+                _ => 't',
+            }
         } else if screen.contains("[k] keep the level") {
             stops += 1;
             if stops % 2 == 0 { 'w' } else { 'k' }
@@ -155,7 +163,19 @@ fn operate(tui: &mut Tui) -> Vec<char> {
         sent.push(key);
         assert!(n < 300, "the session did not end");
     }
-    sent
+    (sent, chosen)
+}
+
+/// The key of a takeover's first action that is not the agent's plan (`[2] west`), if the
+/// screen offers one.
+fn other_action(screen: &str) -> Option<char> {
+    screen.split("   ").find_map(|item| {
+        let item = item.trim_start();
+        let mut chars = item.chars();
+        let (open, k, close) = (chars.next()?, chars.next()?, chars.next()?);
+        (open == '[' && k.is_ascii_digit() && close == ']' && !item.contains("(the agent's plan)"))
+            .then_some(k)
+    })
 }
 
 #[test]
@@ -188,7 +208,7 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
         assert!(first.contains(expected), "no {expected:?} in\n{first}");
     }
 
-    let sent = operate(&mut tui);
+    let (sent, _) = operate(&mut tui, false);
     let status = tui.wait_exit();
     assert!(status.success(), "{status:?}\n{}", tui.contents());
     // The terminal is restored: off the alternate screen, the summary printed.
@@ -199,10 +219,9 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
         tui.contents()
     );
 
-    // Every signal and permission is logged with the operator's key; take-overs are not
-    // answers to the agent and are not logged.
+    // Every signal, permission, withdrawal and takeover is logged with the operator's key.
     let log = read_log(&out);
-    let answers: Vec<char> = sent.iter().copied().filter(|&k| k != 't').collect();
+    let answers = sent.clone();
     // The script reached every kind of question: permissions granted and refused, approvals
     // and disapprovals at verified levels, and (after a disapproval left only the manual
     // level) a take-over.
@@ -220,12 +239,14 @@ fn an_operator_session_is_logged_and_replays_to_the_same_trajectory_and_kappa() 
             'n' => ("permission", serde_json::json!(false)),
             'k' => ("withdrawal", serde_json::json!(false)),
             'w' => ("withdrawal", serde_json::json!(true)),
+            't' => ("takeover", serde_json::json!("handle_it")),
             other => panic!("unexpected key {other}"),
         };
         assert_eq!(record["kind"], expected.0);
         let field = match expected.0 {
             "signal" => "signal",
             "permission" => "granted",
+            "takeover" => "takeover",
             _ => "withdrawn",
         };
         assert_eq!(record[field], expected.1, "{record}");
@@ -276,7 +297,7 @@ fn q_ends_the_session_cleanly_and_saves_what_was_answered() {
             .find(|k| screen.contains(&format!("[{k}] ")))
             .unwrap();
         tui.key(key);
-        answered += usize::from(key != 't');
+        answered += 1;
     }
     assert!(tui.wait_for("Question 3:"));
     tui.key('q');
@@ -418,7 +439,7 @@ fn agree(tui: &mut Tui) -> (Vec<char>, bool, bool) {
             Some('a')
         } else if screen.contains("[y] grant") {
             Some('y')
-        } else if screen.contains("[t] take over") {
+        } else if screen.contains("[t] handle it (τ)") {
             Some('t')
         } else {
             panic!("question {n} offers no known key:\n{screen}");
@@ -487,7 +508,7 @@ fn silence_at_a_supervised_level_lets_the_agent_run_and_is_logged_replayed_and_r
         );
     }
     for r in &log {
-        assert_eq!(r["v"], 3);
+        assert_eq!(r["v"], 4);
         let (asked, time) = (r["asked"].as_str().unwrap(), r["time"].as_str().unwrap());
         assert!(asked <= time, "{r}");
     }
@@ -589,4 +610,108 @@ fn batched_permissions_are_reviewed_at_the_episode_end_in_one_key_and_replayed()
     // The grants are in κ for the second episode: κ differs from κ₀ at the end.
     assert!(!s["kappa"].as_array().unwrap().is_empty());
     replay_reproduces(&out, &["--episodes", "2", "--batch-permissions"], log.len());
+}
+
+#[test]
+fn a_person_picks_an_action_at_level_none_and_the_replay_reproduces_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("choice");
+    // d → s crosses the road; the script's disapprovals leave only level none at doors.
+    let task = ["operate", "campus-single", "--start", "d", "--goal", "s"];
+    let mut args = task.to_vec();
+    args.extend(["--out", out.to_str().unwrap()]);
+    let mut tui = Tui::spawn(&args);
+    let (sent, chosen) = operate(&mut tui, true);
+    assert!(tui.wait_exit().success(), "{}", tui.contents());
+    let screen = chosen.expect("no takeover at level none offered another action");
+    // The choice on screen: the state's actions with keys, the plan marked, handling it, the
+    // plain words.
+    for expected in [
+        "no autonomy (none) for `",
+        "What do you do?",
+        "[1] ",
+        "(the agent's plan)",
+        "[t] handle it (τ)",
+        "[q] quit",
+        "Handle it [t]: you take the agent where you see fit",
+    ] {
+        assert!(screen.contains(expected), "no {expected:?} in\n{screen}");
+    }
+    eprintln!("the takeover question:\n{screen}");
+
+    // The takeover record names the action done and the state it led to, and session.json's
+    // step records the same.
+    let log = read_log(&out);
+    assert_eq!(log.len(), sent.len());
+    let acted: Vec<_> = log
+        .iter()
+        .filter(|r| r["kind"] == "takeover" && r["takeover"].get("act").is_some())
+        .collect();
+    assert_eq!(acted.len(), 1, "{log:?}");
+    let record = acted[0];
+    assert_eq!(
+        (&record["level"], &record["v"]),
+        (&"none".into(), &4.into())
+    );
+    assert_ne!(record["takeover"]["act"], record["action"]);
+    let operated = session(&out);
+    let step = &operated["episodes"][0]["steps"][record["step"].as_u64().unwrap() as usize];
+    assert_eq!(step["takeover"], record["takeover"], "{step}");
+    assert_eq!(step["next_state"], record["led_to"], "{step}");
+
+    // The replay reproduces it: same steps (states, choices, costs), κ and log.
+    let replayed_dir = dir.path().join("choice-replay");
+    let o = Command::new(CAS)
+        .args(task)
+        .args(["--replay", out.join("feedback.jsonl").to_str().unwrap()])
+        .args([
+            "--fallback",
+            "stop",
+            "--out",
+            replayed_dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains(&format!(
+            "replay: {} answer(s) from the log, 0 from the fallback, 0 unused",
+            log.len()
+        )),
+        "{stdout}"
+    );
+    let replayed = session(&replayed_dir);
+    assert_eq!(replayed["episodes"], operated["episodes"]);
+    assert_eq!(replayed["kappa"], operated["kappa"]);
+    let again = read_log(&replayed_dir);
+    let answer = |r: &serde_json::Value| {
+        let mut r = r.clone();
+        for field in ["time", "asked", "human"] {
+            r.as_object_mut().unwrap().remove(field);
+        }
+        r
+    };
+    assert_eq!(
+        again.iter().map(answer).collect::<Vec<_>>(),
+        log.iter().map(answer).collect::<Vec<_>>()
+    );
+
+    // The report counts the takeovers by choice.
+    let o = Command::new(CAS)
+        .args(["operate", "--report", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let act = record["takeover"]["act"].as_str().unwrap();
+    assert!(stdout.contains("## Takeovers by choice"), "{stdout}");
+    assert!(stdout.contains(&format!("| `{act}`")), "{stdout}");
+    let handled = sent.iter().filter(|&&k| k == 't').count();
+    if handled > 0 {
+        assert!(
+            stdout.contains(&format!("| handle it (τ) | {handled:<9} |")),
+            "{stdout}"
+        );
+    }
 }

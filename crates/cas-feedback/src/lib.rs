@@ -29,7 +29,7 @@ pub use files::{DomainTakeover, EstimatorSpec, FeedbackConfig};
 pub use human::{ExplicitTransition, HumanCost, HumanTransition};
 pub use profile::FeedbackProfile;
 pub use signal::{Signal, SignalDist};
-pub use truth::{Human, HumanTruth, Judgement};
+pub use truth::{Human, HumanTruth, Judgement, Takeover};
 
 #[cfg(test)]
 mod testutil;

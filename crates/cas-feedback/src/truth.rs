@@ -25,6 +25,35 @@ pub trait Human {
     /// no longer plan `a` there at that level. The human is the authority over κ in both
     /// directions (AAMAS 2020 §2: "the human is always the authority").
     fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool;
+    /// Asked when the human acts instead of the agent, which had planned `a` in `s` at
+    /// `level`: at a manual level (`signal` is `None`) and after an override (`signal` is
+    /// `Some(⊘)`) whose effect is that the human takes over. The human either handles it
+    /// themselves, so that the world moves by τ(s, a, ·) as the paper's takeover does, or
+    /// does one of the domain's actions applicable in `s`, so that the world moves by
+    /// T(s, b, ·). A takeover is data about τ (AAMAS 2020 §3: τ is estimated from what the
+    /// agent gathers), so a person must be able to say what they did.
+    ///
+    /// The default handles it (τ), as a simulated human always does: its runs do not change.
+    fn take_over(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        signal: Option<Signal>,
+    ) -> Takeover {
+        let _ = (s, a, level, signal);
+        Takeover::HandleIt
+    }
+}
+
+/// What the human did when they acted instead of the agent ([`Human::take_over`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Takeover {
+    /// The human handled it their own way: the world moves by the takeover transition τ.
+    HandleIt,
+    /// The human did this domain action (applicable in the state): the world moves by
+    /// T(s, b, ·).
+    Act(ActionId),
 }
 
 /// What the human thinks of one (s, a): whether they approve of the agent doing it itself, and

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 use cas_agent::{EpisodeStart, Observer, Step, StepStart};
 use cas_autonomy::{Level, LevelSet, Mode};
 use cas_domain::{ActionId, StateId};
-use cas_feedback::{Human, Signal};
+use cas_feedback::{Human, Signal, Takeover};
 use ratatui::DefaultTerminal;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
 
@@ -47,9 +47,10 @@ struct Review {
 
 /// A person at the terminal, answering through the keyboard.
 ///
-/// Implements [`Human`] by drawing the screen and waiting for a key inside `feedback` and
-/// `permit`, and [`Observer`] to know what to draw. At a manual level it also waits for the
-/// person to take over (the agent asks nothing there, but the person does the action).
+/// Implements [`Human`] by drawing the screen and waiting for a key inside `feedback`,
+/// `permit`, `withdraw` and `take_over`, and [`Observer`] to know what to draw. At a manual
+/// level, and after an override that hands the step over, the person chooses what to do: one
+/// of the state's actions, or handling it their own way (τ).
 pub struct OperatorHuman<'a> {
     guard: TerminalGuard,
     scene: Scene<'a>,
@@ -428,6 +429,56 @@ impl Human for OperatorHuman<'_> {
         }
         withdrawn
     }
+
+    /// The person picks one of the actions applicable in `s` (each with a key, the agent's
+    /// plan marked) or handles it (`t`, τ). The AV's `behind`, say, offers its real actions,
+    /// not only the agent's.
+    fn take_over(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        signal: Option<Signal>,
+    ) -> Takeover {
+        let dm = self.scene.dm;
+        let action = dm.action_name(a).to_string();
+        // A domain with more applicable actions than keys offers the first ones (in the
+        // domain's order) and handling it; no bundled domain comes near that.
+        let choices: Vec<(char, ActionId)> = words::ACTION_KEYS
+            .chars()
+            .zip(dm.rows(s).map(|r| dm.row_action(r)))
+            .collect();
+        let labels: Vec<(char, String)> = choices
+            .iter()
+            .map(|&(k, b)| (k, words::action_key(dm.action_name(b), b == a)))
+            .chain(std::iter::once(('t', "handle it (τ)".to_string())))
+            .collect();
+        let keys: Vec<(char, &str)> = labels.iter().map(|(k, w)| (*k, w.as_str())).collect();
+        let question = words::take_over(self.scene.levels, &action, level, signal.is_some());
+        let answer = self.ask(question, &keys, None);
+        let choice = match answer {
+            Some(k) => choices
+                .iter()
+                .find(|&&(key, _)| key == k)
+                .map_or(Takeover::HandleIt, |&(_, b)| Takeover::Act(b)),
+            // Quit: discarded by the agent, which halts.
+            None => Takeover::HandleIt,
+        };
+        if answer.is_some() {
+            let line = match choice {
+                Takeover::HandleIt => format!("step {}: you handled it (τ)", self.step_label()),
+                Takeover::Act(b) => {
+                    format!(
+                        "step {}: you did `{}`",
+                        self.step_label(),
+                        dm.action_name(b)
+                    )
+                }
+            };
+            self.screen.note(line);
+        }
+        choice
+    }
 }
 
 impl Observer for OperatorHuman<'_> {
@@ -457,21 +508,20 @@ impl Observer for OperatorHuman<'_> {
         self.draw();
     }
 
-    fn acting(&mut self, at: &StepStart, level: Level) {
+    fn acting(&mut self, _at: &StepStart, level: Level) {
         self.screen.level = Some(level);
-        if self.scene.levels.mode(level) == Mode::Manual {
-            let action = self.scene.dm.action_name(at.action).to_string();
-            let question = words::manual(self.scene.levels, &action, level);
-            if self.ask(question, &[('t', "take over")], None) == Some('t') {
-                self.screen
-                    .note(format!("step {}: you did `{action}`", at.step + 1));
-            }
-        } else {
-            self.draw();
-        }
+        // At a manual level the person is asked what they do in `take_over`, next.
+        self.draw();
     }
 
     fn step_finished(&mut self, step: &Step) {
+        if step.takeover.is_some() {
+            self.screen.note(format!(
+                "step {}: that led to {}",
+                self.step_label(),
+                self.scene.dm.state_name(step.next_state)
+            ));
+        }
         self.screen.trail.push(step.state);
     }
 

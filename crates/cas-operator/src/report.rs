@@ -14,7 +14,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use cas_agent::feedback_log::{AnswerKind, FeedbackLog, LoggedSignal};
+use cas_agent::feedback_log::{AnswerKind, FeedbackLog, LoggedSignal, LoggedTakeover};
+
+/// How the report names a takeover handled by τ.
+const HANDLE_IT: &str = "handle it (τ)";
 
 use crate::OperatorError;
 
@@ -31,6 +34,8 @@ pub struct EpisodeSummary {
     pub permissions: usize,
     /// Withdrawal answers.
     pub withdrawals: usize,
+    /// Takeovers: what the person did instead of the agent (log version 4).
+    pub takeovers: usize,
     /// Response times in seconds of the timed records (timeouts excluded), in log order.
     pub response_s: Vec<f64>,
     /// Steps, from `session.json` (`None` without it).
@@ -40,7 +45,7 @@ pub struct EpisodeSummary {
 impl EpisodeSummary {
     /// Every question answered in the episode.
     pub fn questions(&self) -> usize {
-        self.signals + self.permissions + self.withdrawals
+        self.signals + self.permissions + self.withdrawals + self.takeovers
     }
 }
 
@@ -89,6 +94,9 @@ pub struct SessionReport {
     pub signals: BTreeMap<String, BTreeMap<&'static str, usize>>,
     /// Refused permissions.
     pub refusals: usize,
+    /// Takeovers by choice: `handle it` or the action done → (takeovers, of them the agent's
+    /// planned action).
+    pub takeovers: BTreeMap<String, (usize, usize)>,
     /// Every grant and withdrawal, in log order.
     pub kappa_events: Vec<KappaEvent>,
     /// The final κ where it differs from κ₀ (`None` without `session.json`).
@@ -134,6 +142,7 @@ impl SessionReport {
         let mut episodes: BTreeMap<u32, EpisodeSummary> = BTreeMap::new();
         let mut signals: BTreeMap<String, BTreeMap<&'static str, usize>> = BTreeMap::new();
         let mut refusals = 0;
+        let mut takeovers: BTreeMap<String, (usize, usize)> = BTreeMap::new();
         let mut kappa_events = Vec::new();
         for logged in &log.records {
             let r = &logged.record;
@@ -155,6 +164,16 @@ impl SessionReport {
                 }
                 AnswerKind::Permission => e.permissions += 1,
                 AnswerKind::Withdrawal => e.withdrawals += 1,
+                AnswerKind::Takeover => {
+                    e.takeovers += 1;
+                    let (choice, planned) = match &r.takeover {
+                        Some(LoggedTakeover::Act(b)) => (format!("`{b}`"), *b == r.action),
+                        _ => (HANDLE_IT.to_string(), false),
+                    };
+                    let count = takeovers.entry(choice).or_default();
+                    count.0 += 1;
+                    count.1 += usize::from(planned);
+                }
             }
             if let Some(asked) = r.asked
                 && !r.timeout
@@ -205,6 +224,7 @@ impl SessionReport {
             episodes: episodes.into_values().collect(),
             signals,
             refusals,
+            takeovers,
             kappa_events,
             final_kappa,
         })
@@ -237,6 +257,7 @@ impl SessionReport {
                 "timeouts",
                 "permissions",
                 "withdrawals",
+                "takeovers",
                 "median s",
                 "max s",
             ]
@@ -252,6 +273,7 @@ impl SessionReport {
                 e.timeouts.to_string(),
                 e.permissions.to_string(),
                 e.withdrawals.to_string(),
+                e.takeovers.to_string(),
                 secs(median(&e.response_s)),
                 secs(max(&e.response_s)),
             ]);
@@ -272,6 +294,7 @@ impl SessionReport {
             total(|e| e.timeouts),
             total(|e| e.permissions),
             total(|e| e.withdrawals),
+            total(|e| e.takeovers),
             secs(median(&all)),
             secs(max(&all)),
         ]);
@@ -301,6 +324,27 @@ impl SessionReport {
             out.push_str("No signals.\n");
         } else {
             table(&mut out, &rows);
+        }
+
+        out.push_str("\n## Takeovers by choice\n\n");
+        if self.takeovers.is_empty() {
+            out.push_str("No takeovers.\n");
+        } else {
+            let mut rows = vec![
+                ["choice", "takeovers", "the agent's plan"]
+                    .map(String::from)
+                    .to_vec(),
+            ];
+            for (choice, (n, planned)) in &self.takeovers {
+                rows.push(vec![choice.clone(), n.to_string(), planned.to_string()]);
+            }
+            table(&mut out, &rows);
+            out.push_str(
+                "\nA takeover is what the person did when they acted instead of the agent (at a \
+                 manual level, or after an override): an action (counted also under \"the \
+                 agent's plan\" when it was the action the agent had planned), or handling it \
+                 their own way (τ).\n",
+            );
         }
 
         out.push_str("\n## κ changes\n\n");
@@ -475,6 +519,39 @@ mod tests {
              \"human\":\"operator\",\"trial\":0,\"episode\":0,\"step\":0,\"state\":\"d\",\
              \"state_id\":0,\"action\":\"west\",\"features\":{{}},{extra}}}"
         )
+    }
+
+    #[test]
+    fn takeovers_are_counted_by_choice_and_as_questions() {
+        let dir = tempfile::tempdir().unwrap();
+        let takeover = |choice: &str| {
+            record(&format!(
+                "\"kind\":\"takeover\",\"level\":\"none\",\"takeover\":{choice},\
+                 \"led_to\":\"e\""
+            ))
+            .replace("\"v\":3", "\"v\":4")
+        };
+        let lines = [
+            takeover("\"handle_it\""),
+            takeover("{\"act\":\"west\"}"),
+            takeover("{\"act\":\"south\"}"),
+            takeover("{\"act\":\"south\"}"),
+        ];
+        std::fs::write(dir.path().join("feedback.jsonl"), lines.join("\n")).unwrap();
+        let r = SessionReport::load(dir.path()).unwrap();
+        assert_eq!((r.episodes[0].takeovers, r.episodes[0].questions()), (4, 4));
+        // `west` is the agent's planned action in every record.
+        assert_eq!(r.takeovers[HANDLE_IT], (1, 0));
+        assert_eq!(r.takeovers["`west`"], (1, 1));
+        assert_eq!(r.takeovers["`south`"], (2, 0));
+        let md = r.to_markdown();
+        for expected in [
+            "| choice        | takeovers | the agent's plan |",
+            "| `south`       | 2         | 0                |",
+            "| handle it (τ) | 1         | 0                |",
+        ] {
+            assert!(md.contains(expected), "no {expected:?} in\n{md}");
+        }
     }
 
     #[test]

@@ -126,7 +126,7 @@ pub fn supervised(
         vec![
             "Let it run: it goes on.".to_string(),
             if takes_over {
-                "Override: you stop it and take over.".to_string()
+                "Override: you stop it and take over, choosing what to do.".to_string()
             } else {
                 "Override: you stop it where it is; it plans another way.".to_string()
             },
@@ -160,17 +160,48 @@ pub fn withdrawal(
     )
 }
 
-/// The question at a manual level.
-pub fn manual(levels: &Levels, action: &str, level: cas_autonomy::Level) -> (String, Vec<String>) {
+/// The question when the person acts instead of the agent, which had planned `action` at
+/// `level`: at a manual level (`overrode` false) and after an override that hands the step to
+/// the person (`overrode` true). The person picks one of the domain's actions (by its key) or
+/// handles it their own way (`t`, the takeover transition τ).
+pub fn take_over(
+    levels: &Levels,
+    action: &str,
+    level: cas_autonomy::Level,
+    overrode: bool,
+) -> (String, Vec<String>) {
+    let name = levels.name(level);
+    let headline = if overrode {
+        format!("you overrode `{action}` at {name}: what do you do instead?")
+    } else {
+        format!("no autonomy ({name}) for `{action}` here: you act for the agent. What do you do?")
+    };
     (
-        format!(
-            "no autonomy ({}) for `{action}` here: you do it for the agent",
-            levels.name(level)
-        ),
-        vec![format!(
-            "Take over: you do `{action}`; the agent continues from where you leave it."
-        )],
+        headline,
+        vec![
+            format!(
+                "The agent planned `{action}`. Press an action's key to do that action yourself: \
+                 the world moves as that action moves it."
+            ),
+            "Handle it [t]: you take the agent where you see fit, your own way.".to_string(),
+            "Either way the agent continues from where you leave it, and what you did is \
+             logged: it is what the agent learns takeovers from."
+                .to_string(),
+        ],
     )
+}
+
+/// The keys of a takeover's actions, in order: digits first, then letters that answer no other
+/// question of a takeover (`t` handles it, `q` quits).
+pub const ACTION_KEYS: &str = "1234567890abcdefghijklmnoprsuvwxyz";
+
+/// What an action's key says: its name, and whether it is the agent's plan.
+pub fn action_key(name: &str, planned: bool) -> String {
+    if planned {
+        format!("{name} (the agent's plan)")
+    } else {
+        name.to_string()
+    }
 }
 
 #[cfg(test)]
@@ -213,8 +244,31 @@ mod tests {
         let levels = Levels::paper();
         let (_, eq1) = supervised(&levels, "west", Level::new(2), true);
         let (_, stop) = supervised(&levels, "west", Level::new(2), false);
-        assert_eq!(eq1[1], "Override: you stop it and take over.");
+        assert_eq!(
+            eq1[1],
+            "Override: you stop it and take over, choosing what to do."
+        );
         assert!(stop[1].contains("where it is"), "{stop:?}");
+    }
+
+    #[test]
+    fn a_takeover_says_what_the_agent_planned_and_how_to_choose() {
+        let levels = Levels::paper();
+        let (manual, details) = take_over(&levels, "go", Level::new(0), false);
+        assert!(
+            manual.contains("you act for the agent. What do you do?"),
+            "{manual}"
+        );
+        assert!(
+            details[0].starts_with("The agent planned `go`."),
+            "{details:?}"
+        );
+        assert!(details[1].starts_with("Handle it [t]"), "{details:?}");
+        let (overrode, _) = take_over(&levels, "go", Level::new(2), true);
+        assert!(overrode.starts_with("you overrode `go` at "), "{overrode}");
+        assert!(!ACTION_KEYS.contains(['t', 'q']));
+        assert_eq!(action_key("go", true), "go (the agent's plan)");
+        assert_eq!(action_key("wait", false), "wait");
     }
 
     #[test]

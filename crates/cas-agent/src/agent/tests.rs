@@ -6,14 +6,15 @@ use std::collections::BTreeSet;
 use cas_autonomy::{Level, LevelSet, Levels, Mode};
 use cas_compose::{Cas, OverrideEffect};
 use cas_domain::{ActionId, StateId};
-use cas_feedback::{FeedbackProfile, Human, HumanTruth, Judgement, Signal};
+use cas_feedback::{FeedbackProfile, Human, HumanTruth, Judgement, Signal, Takeover};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use super::*;
 use crate::Compilation;
 use crate::testutil::{
-    Fixture, ScriptedHuman, config, corridor, corridor_with_goals, door_with_tau, solver, two_doors,
+    Fixture, ScriptedHuman, config, corridor, corridor_with_goals, door_with_choice, door_with_tau,
+    solver, two_doors,
 };
 use crate::{AuthorsKappaUpdate, DisallowedQ, Exploration, GatedScope};
 
@@ -81,6 +82,110 @@ fn eq1_manual_follows_tau() {
     assert!(human.feedback_calls.is_empty());
     // C̄ = C + ρ(none) = 1 + 10.
     assert_eq!(log.steps[1].cost, 11.0);
+}
+
+/// One episode at [`door_with_choice`]'s door with κ(door, open) = `at_door`, no
+/// exploration, the scripted `signals` and `takeovers`.
+fn choice_episode(
+    at_door: &[&str],
+    signals: &[Signal],
+    takeovers: &[Takeover],
+) -> (
+    Fixture,
+    Result<EpisodeLog, AgentError>,
+    ScriptedHuman,
+    Agent,
+) {
+    let f = door_with_choice(OverrideEffect::HumanTakesOver);
+    let mut agent = Agent::new(f.kappa0(at_door), f.estimator(), config(Exploration::Off));
+    let mut human = ScriptedHuman::new(signals.iter().copied(), true);
+    human.takeovers = takeovers.iter().copied().collect();
+    let log = agent.run_episode(&f.world(), &mut human, &mut rng(1));
+    (f, log, human, agent)
+}
+
+#[test]
+fn a_person_taking_over_at_none_lands_where_their_action_leads_and_pays_its_cost() {
+    let go = door_with_choice(OverrideEffect::HumanTakesOver).action("go");
+    let (f, log, human, agent) = choice_episode(&["none"], &[], &[Takeover::Act(go)]);
+    let log = log.unwrap();
+    // The agent planned `open` (1 + ρ(none) = 11 < 20); the person did `go`: T(door, go) is
+    // the yard, not τ's side nor T(door, open)'s room.
+    assert_eq!(trace(&f, &log)[1], "door open@none - -> yard");
+    let step = &log.steps[1];
+    assert_eq!(step.takeover, Some(Takeover::Act(go)));
+    assert_eq!(step.executed(), go);
+    // C(door, go) + ρ(none) = 20 + 10: the cost of what was executed.
+    assert_eq!(step.cost, 30.0);
+    assert_eq!(log.realised_cost, 1.0 + 30.0);
+    assert_eq!(
+        human.takeover_calls,
+        [(f.state("door"), f.action("open"), f.level("none"), None)]
+    );
+    // No signal at none: λ̂ learned nothing, as before.
+    assert_eq!(agent.estimator().n_observations(), 0);
+    // The steps where the agent acted record no takeover.
+    assert_eq!(log.steps[0].takeover, None);
+    assert_eq!(log.steps[0].executed(), f.action("go"));
+}
+
+#[test]
+fn a_person_handling_it_at_none_follows_tau_as_before() {
+    let (f, log, _, _) = choice_episode(&["none"], &[], &[]);
+    let log = log.unwrap();
+    assert_eq!(trace(&f, &log)[1], "door open@none - -> side");
+    assert_eq!(log.steps[1].takeover, Some(Takeover::HandleIt));
+    assert_eq!(log.steps[1].cost, 11.0);
+}
+
+#[test]
+fn after_an_override_the_persons_action_is_executed_and_the_override_learned() {
+    let go = door_with_choice(OverrideEffect::HumanTakesOver).action("go");
+    let (f, log, human, agent) =
+        choice_episode(&["supervised"], &[Signal::Override], &[Takeover::Act(go)]);
+    let log = log.unwrap();
+    assert_eq!(trace(&f, &log)[1], "door open@supervised ⊘ -> yard");
+    // C(door, go) + ρ(supervised) = 20 + 1.
+    assert_eq!(log.steps[1].cost, 21.0);
+    let (door, open, sup) = (f.state("door"), f.action("open"), f.level("supervised"));
+    assert_eq!(
+        human.takeover_calls,
+        [(door, open, sup, Some(Signal::Override))]
+    );
+    // λ̂ learned ⊘ for the agent's action, and the withdrawal is asked about it.
+    assert_eq!(agent.estimator().n_observations(), 1);
+    assert_eq!(human.feedback_calls[0].1, open);
+    assert_eq!(human.withdraw_calls, [(door, open, sup, Signal::Override)]);
+}
+
+#[test]
+fn a_takeover_with_an_action_not_applicable_is_an_error_not_a_panic() {
+    let f = door_with_choice(OverrideEffect::HumanTakesOver);
+    // Every row at none, so the person acts in the hall first; `open` is not applicable
+    // there, and action 9 is no action at all.
+    let none = f.set(&["none"]);
+    let (hall, go) = (f.state("hall"), f.action("go"));
+    for bad in [f.action("open"), ActionId::new(9)] {
+        let kappa = cas_autonomy::AutonomyProfile::from_fn(&f.dm, &f.levels, |_, _| none).unwrap();
+        let mut agent = Agent::new(kappa, f.estimator(), config(Exploration::Off));
+        let mut human = ScriptedHuman::new([], true);
+        human.takeovers = [Takeover::Act(bad)].into_iter().collect();
+        let err = agent
+            .run_episode(&f.world(), &mut human, &mut rng(1))
+            .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            format!(
+                "the human took over in state {hall} (the agent had planned action {go}) and \
+                 chose action {bad}, which is not applicable there"
+            )
+        );
+        assert!(
+            matches!(err, AgentError::TakeoverAction { state, planned, chosen }
+                if (state, planned, chosen) == (hall, go, bad)),
+            "{err:?}"
+        );
+    }
 }
 
 #[test]

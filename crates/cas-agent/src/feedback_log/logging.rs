@@ -2,7 +2,7 @@
 
 use cas_autonomy::{Level, Levels};
 use cas_domain::{ActionId, DomainModel, StateId};
-use cas_feedback::{Human, Signal};
+use cas_feedback::{Human, Signal, Takeover};
 
 use super::record::{Answer, HumanKind, RecordContext, record_of};
 use super::write::FeedbackLogWriter;
@@ -25,6 +25,19 @@ pub struct LoggingHuman<'a, H> {
     episode: u32,
     step: Option<usize>,
     failed: Option<String>,
+    /// A takeover answered in this step, written when the step finishes: only then is the
+    /// state it led to known.
+    pending: Option<PendingTakeover>,
+}
+
+/// A takeover waiting for the state it leads to.
+struct PendingTakeover {
+    s: StateId,
+    a: ActionId,
+    level: Level,
+    choice: Takeover,
+    asked: jiff::Timestamp,
+    answered: jiff::Timestamp,
 }
 
 impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
@@ -47,6 +60,7 @@ impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
             episode: 0,
             step: None,
             failed: None,
+            pending: None,
         }
     }
 
@@ -77,7 +91,7 @@ impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
         (self.inner, self.writer)
     }
 
-    /// Records `answer` to the question shown at `asked`.
+    /// Records `answer` to the question shown at `asked`, answered now.
     fn record(
         &mut self,
         s: StateId,
@@ -85,6 +99,20 @@ impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
         level: Level,
         answer: Answer,
         asked: jiff::Timestamp,
+    ) {
+        self.record_at(s, a, level, answer, asked, None);
+    }
+
+    /// Records `answer` to the question shown at `asked`, answered at `answered` (`None`:
+    /// now).
+    fn record_at(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        answer: Answer,
+        asked: jiff::Timestamp,
+        answered: Option<jiff::Timestamp>,
     ) {
         if self.failed.is_some() {
             return;
@@ -97,6 +125,9 @@ impl<'a, H: ObservedHuman> LoggingHuman<'a, H> {
         };
         let mut record = record_of(&context, s, a, level, answer);
         record.asked = Some(asked);
+        if let Some(time) = answered {
+            record.time = time;
+        }
         // Only a signal can be silence; a stale flag must not make the log unreadable.
         record.timeout = matches!(answer, Answer::Signal(_)) && self.inner.answered_by_timeout();
         if let Err(e) = self.writer.write(&record) {
@@ -135,6 +166,28 @@ impl<H: ObservedHuman> Human for LoggingHuman<'_, H> {
         }
         withdrawn
     }
+
+    fn take_over(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        signal: Option<Signal>,
+    ) -> Takeover {
+        let asked = jiff::Timestamp::now();
+        let choice = self.inner.take_over(s, a, level, signal);
+        if self.inner.halt().is_none() {
+            self.pending = Some(PendingTakeover {
+                s,
+                a,
+                level,
+                choice,
+                asked,
+                answered: jiff::Timestamp::now(),
+            });
+        }
+        choice
+    }
 }
 
 impl<H: ObservedHuman> Observer for LoggingHuman<'_, H> {
@@ -143,6 +196,8 @@ impl<H: ObservedHuman> Observer for LoggingHuman<'_, H> {
     }
 
     fn step_started(&mut self, at: &StepStart) {
+        // A takeover whose step never finished (halted) is not training data.
+        self.pending = None;
         self.step = Some(at.step);
         self.inner.step_started(at);
     }
@@ -152,6 +207,10 @@ impl<H: ObservedHuman> Observer for LoggingHuman<'_, H> {
     }
 
     fn step_finished(&mut self, step: &Step) {
+        if let Some(p) = self.pending.take() {
+            let answer = Answer::Takeover(p.choice, step.next_state);
+            self.record_at(p.s, p.a, p.level, answer, p.asked, Some(p.answered));
+        }
         self.inner.step_finished(step);
     }
 

@@ -1,4 +1,5 @@
-//! The feedback log: one JSON line per signal and per permission answer, from any human.
+//! The feedback log: one JSON line per signal, permission answer, withdrawal answer and
+//! takeover, from any human.
 //!
 //! The log is the agent's training data: [`warm_start`] feeds a log into a fresh κ and λ̂
 //! estimator, and [`crate::ReplayHuman`] answers from it. [`LoggingHuman`] writes it around
@@ -27,8 +28,8 @@ pub use error::LogError;
 pub use logging::LoggingHuman;
 pub use read::{FeedbackLog, LoggedRecord};
 pub use record::{
-    Answer, AnswerKind, FeedbackRecord, HumanKind, LOG_VERSION, LoggedSignal, OLDEST_LOG_VERSION,
-    RecordContext, ResolvedRecord, record_of,
+    Answer, AnswerKind, FeedbackRecord, HumanKind, LOG_VERSION, LoggedSignal, LoggedTakeover,
+    OLDEST_LOG_VERSION, RecordContext, ResolvedRecord, record_of,
 };
 pub use warm::{WarmStart, warm_start};
 pub use write::FeedbackLogWriter;

@@ -4,11 +4,12 @@ use std::path::Path;
 
 use cas_autonomy::Levels;
 use cas_domain::DomainModel;
-use cas_feedback::Signal;
+use cas_feedback::{Signal, Takeover};
 
 use super::error::LogError;
 use super::record::{
-    Answer, AnswerKind, FeedbackRecord, LOG_VERSION, OLDEST_LOG_VERSION, ResolvedRecord,
+    Answer, AnswerKind, FeedbackRecord, LOG_VERSION, LoggedTakeover, OLDEST_LOG_VERSION,
+    ResolvedRecord,
 };
 
 /// A record with the line it was read from.
@@ -48,8 +49,9 @@ impl FeedbackLog {
     ///
     /// # Errors
     /// [`LogError::Invalid`] for the first bad line: not JSON, a missing or unknown field, a
-    /// version other than [`LOG_VERSION`], or a `signal`/`granted` field that does not match
-    /// `kind`.
+    /// version outside [`OLDEST_LOG_VERSION`] to [`LOG_VERSION`], a field newer than the
+    /// record's version, or a `signal`/`granted`/`withdrawn`/`takeover`/`led_to` field that does
+    /// not match `kind`.
     pub fn parse(path: &str, text: &str) -> Result<FeedbackLog, LogError> {
         let mut records = Vec::new();
         for (k, raw) in text.lines().enumerate() {
@@ -75,32 +77,57 @@ impl FeedbackLog {
                 record.signal.is_some(),
                 record.granted.is_some(),
                 record.withdrawn.is_some(),
+                record.takeover.is_some() || record.led_to.is_some(),
             );
             match (record.kind, fields) {
-                (AnswerKind::Signal, (true, false, false))
-                | (AnswerKind::Permission, (false, true, false))
-                | (AnswerKind::Withdrawal, (false, false, true)) => {}
+                (AnswerKind::Signal, (true, false, false, false))
+                | (AnswerKind::Permission, (false, true, false, false))
+                | (AnswerKind::Withdrawal, (false, false, true, false)) => {}
+                (AnswerKind::Takeover, (false, false, false, true)) => {
+                    if record.takeover.is_none() || record.led_to.is_none() {
+                        return Err(invalid(format!(
+                            "a `takeover` record needs the field `{}`",
+                            if record.takeover.is_none() {
+                                "takeover"
+                            } else {
+                                "led_to"
+                            }
+                        )));
+                    }
+                }
                 (AnswerKind::Signal, _) => {
                     return Err(invalid(
-                        "a `signal` record needs the field `signal` and neither `granted` nor \
-                         `withdrawn`"
+                        "a `signal` record needs the field `signal` and none of `granted`, \
+                         `withdrawn`, `takeover`, `led_to`"
                             .to_string(),
                     ));
                 }
                 (AnswerKind::Permission, _) => {
                     return Err(invalid(
-                        "a `permission` record needs the field `granted` and neither `signal` \
-                         nor `withdrawn`"
+                        "a `permission` record needs the field `granted` and none of `signal`, \
+                         `withdrawn`, `takeover`, `led_to`"
                             .to_string(),
                     ));
                 }
                 (AnswerKind::Withdrawal, _) => {
                     return Err(invalid(
-                        "a `withdrawal` record needs the field `withdrawn` and neither \
-                         `signal` nor `granted`"
+                        "a `withdrawal` record needs the field `withdrawn` and none of \
+                         `signal`, `granted`, `takeover`, `led_to`"
                             .to_string(),
                     ));
                 }
+                (AnswerKind::Takeover, _) => {
+                    return Err(invalid(
+                        "a `takeover` record needs the fields `takeover` and `led_to` and none \
+                         of `signal`, `granted`, `withdrawn`"
+                            .to_string(),
+                    ));
+                }
+            }
+            if record.kind == AnswerKind::Takeover && record.v < 4 {
+                return Err(invalid(
+                    "a `takeover` record needs log format version 4 (field `v`)".to_string(),
+                ));
             }
             if record.kind == AnswerKind::Withdrawal && record.v < 2 {
                 return Err(invalid(
@@ -135,7 +162,9 @@ impl FeedbackLog {
     /// # Errors
     /// [`LogError::Invalid`] for the first record naming a state, action or level the domain
     /// does not have, a state id that is not the named state's, an action not applicable in
-    /// the state, or a signal the level's mode cannot give.
+    /// the state, a signal the level's mode cannot give, or a takeover at a level where the
+    /// human does not act, of an action not applicable in the state, or leading to a state
+    /// the domain does not have.
     pub fn resolve(
         &self,
         dm: &DomainModel,
@@ -220,7 +249,7 @@ fn resolve_record(
             }
             Answer::Withdrawal(w)
         }
-        (None, None, None) => unreachable!("checked by FeedbackLog::parse"),
+        (None, None, None) => resolve_takeover(r, dm, levels, level, state, &invalid)?,
     };
     Ok(ResolvedRecord {
         line: logged.line,
@@ -232,4 +261,93 @@ fn resolve_record(
         level,
         answer,
     })
+}
+
+/// The takeover of a record that `FeedbackLog::parse` found to have both `takeover` and
+/// `led_to`, resolved against the domain.
+fn resolve_takeover(
+    r: &FeedbackRecord,
+    dm: &DomainModel,
+    levels: &Levels,
+    level: cas_autonomy::Level,
+    state: cas_domain::StateId,
+    invalid: &dyn Fn(String) -> LogError,
+) -> Result<Answer, LogError> {
+    let (Some(takeover), Some(led_to)) = (&r.takeover, &r.led_to) else {
+        unreachable!("checked by FeedbackLog::parse")
+    };
+    // The human acts at a manual level, and after an override at a supervised one.
+    let mode = levels.mode(level);
+    if !matches!(
+        mode,
+        cas_autonomy::Mode::Manual | cas_autonomy::Mode::Supervised
+    ) {
+        return Err(invalid(format!(
+            "field `level`: level `{}` is {mode:?}: the human takes over only at a manual level \
+             or after an override at a supervised one",
+            r.level
+        )));
+    }
+    let choice = match takeover {
+        LoggedTakeover::HandleIt => Takeover::HandleIt,
+        LoggedTakeover::Act(name) => {
+            let b = dm.action_id(name).ok_or_else(|| {
+                invalid(format!(
+                    "field `takeover`: `{name}` is not an action of domain `{}` (actions: {})",
+                    dm.name(),
+                    dm.action_names().join(", ")
+                ))
+            })?;
+            if dm.row_of(state, b).is_none() {
+                return Err(invalid(format!(
+                    "field `takeover`: `{name}` is not applicable in state `{}`",
+                    r.state
+                )));
+            }
+            Takeover::Act(b)
+        }
+    };
+    let next = dm.state_id(led_to).ok_or_else(|| {
+        invalid(format!(
+            "field `led_to`: `{led_to}` is not a state of domain `{}`",
+            dm.name()
+        ))
+    })?;
+    Ok(Answer::Takeover(choice, next))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::two_doors;
+
+    #[test]
+    fn a_takeover_with_an_action_not_applicable_in_its_state_is_refused_at_its_line() {
+        // In two_doors, s0 has only `go`: `open` is an action of the domain, not of s0.
+        let f = two_doors();
+        let record = |act: &str| {
+            format!(
+                "{{\"v\":4,\"time\":\"2026-12-13T17:00:00Z\",\"human\":\"operator\",\
+                 \"trial\":0,\"episode\":0,\"step\":0,\"kind\":\"takeover\",\
+                 \"state\":\"s0\",\"state_id\":0,\"action\":\"go\",\"level\":\"none\",\
+                 \"takeover\":{{\"act\":\"{act}\"}},\"led_to\":\"blue\",\"features\":{{}}}}"
+            )
+        };
+        let resolve = |text: &str| {
+            FeedbackLog::parse("log.jsonl", text)
+                .unwrap()
+                .resolve(&f.dm, &f.levels)
+        };
+        let ok = resolve(&record("go")).unwrap();
+        let blue = f.state("blue");
+        assert_eq!(
+            ok[0].answer,
+            Answer::Takeover(Takeover::Act(f.action("go")), blue)
+        );
+        let err = resolve(&format!("\n{}", record("open"))).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "log.jsonl:2: field `takeover`: `open` is not applicable in state `s0`"
+        );
+    }
 }

@@ -4,14 +4,15 @@ use std::collections::BTreeMap;
 
 use cas_autonomy::{Level, Levels};
 use cas_domain::{ActionId, DomainModel, StateId};
-use cas_feedback::Signal;
+use cas_feedback::{Signal, Takeover};
 use serde::{Deserialize, Serialize};
 
 /// The version written in every record's `v` field. Version 2 added `withdrawal` records,
 /// version 3 the time a question was shown (`asked`) and the silence of a timeout
-/// (`timeout`); a reader accepts versions 1 to 3 (the newer fields optional) and refuses
-/// others.
-pub const LOG_VERSION: u32 = 3;
+/// (`timeout`), version 4 `takeover` records (what the human did when they acted instead of
+/// the agent, and where it led); a reader accepts versions 1 to 4 (the newer fields optional)
+/// and refuses others.
+pub const LOG_VERSION: u32 = 4;
 
 /// The oldest version a reader accepts (version 1 has no `withdrawal` records).
 pub const OLDEST_LOG_VERSION: u32 = 1;
@@ -39,7 +40,8 @@ impl HumanKind {
     }
 }
 
-/// Whether a record is a feedback signal, a permission answer or a withdrawal answer.
+/// Whether a record is a feedback signal, a permission answer, a withdrawal answer or a
+/// takeover.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AnswerKind {
@@ -49,6 +51,19 @@ pub enum AnswerKind {
     Permission,
     /// [`Human::withdraw`](cas_feedback::Human::withdraw), asked after every stop (⊖ or ⊘).
     Withdrawal,
+    /// [`Human::take_over`](cas_feedback::Human::take_over), asked at a manual level and
+    /// after an override the human takes over (version 4).
+    Takeover,
+}
+
+/// A takeover as the log spells it: `"handle_it"` (τ) or `{"act": "<action name>"}`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum LoggedTakeover {
+    /// The human handled it their own way: the world moved by τ.
+    HandleIt,
+    /// The human did this domain action.
+    Act(String),
 }
 
 /// A signal as the log spells it: `none` (∅), `approve` (⊕), `disapprove` (⊖), `override` (⊘).
@@ -131,6 +146,12 @@ pub struct FeedbackRecord {
     /// Whether the level was withdrawn from κ(s, a) after a stop (`withdrawal` records only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub withdrawn: Option<bool>,
+    /// What the human did instead of the agent's `action` (`takeover` records only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub takeover: Option<LoggedTakeover>,
+    /// The name of the domain state the takeover led to (`takeover` records only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub led_to: Option<String>,
     /// The state's visible features, name → value.
     pub features: BTreeMap<String, String>,
     /// The state's hidden features (seen by the human, never by the agent), name → value.
@@ -147,6 +168,8 @@ pub enum Answer {
     Permission(bool),
     /// A withdrawal answer after a stop: withdrawn or not.
     Withdrawal(bool),
+    /// A takeover: what the human did, and the domain state it led to.
+    Takeover(Takeover, StateId),
 }
 
 impl Answer {
@@ -156,6 +179,7 @@ impl Answer {
             Answer::Signal(_) => AnswerKind::Signal,
             Answer::Permission(_) => AnswerKind::Permission,
             Answer::Withdrawal(_) => AnswerKind::Withdrawal,
+            Answer::Takeover(..) => AnswerKind::Takeover,
         }
     }
 }
@@ -225,6 +249,17 @@ pub fn record_of(
         Answer::Signal(s) => (Some(s.into()), None, None),
         Answer::Permission(g) => (None, Some(g), None),
         Answer::Withdrawal(w) => (None, None, Some(w)),
+        Answer::Takeover(..) => (None, None, None),
+    };
+    let (takeover, led_to) = match answer {
+        Answer::Takeover(choice, next) => (
+            Some(match choice {
+                Takeover::HandleIt => LoggedTakeover::HandleIt,
+                Takeover::Act(b) => LoggedTakeover::Act(dm.action_name(b).to_string()),
+            }),
+            Some(dm.state_name(next).to_string()),
+        ),
+        _ => (None, None),
     };
     FeedbackRecord {
         v: LOG_VERSION,
@@ -243,6 +278,8 @@ pub fn record_of(
         signal,
         granted,
         withdrawn,
+        takeover,
+        led_to,
         features,
         hidden_features,
     }

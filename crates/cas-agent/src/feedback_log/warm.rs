@@ -2,7 +2,7 @@
 
 use cas_autonomy::{AutonomyProfile, KappaClasses, Levels, Mode};
 use cas_domain::{ActionId, DomainModel, StateId};
-use cas_feedback::FeedbackEstimator;
+use cas_feedback::{FeedbackEstimator, Takeover};
 
 use super::error::LogError;
 use super::read::FeedbackLog;
@@ -21,12 +21,20 @@ pub struct WarmStart {
     pub refusals: usize,
     /// Withdrawals that narrowed κ.
     pub withdrawals: usize,
+    /// Takeovers where the human handled it (τ). Read and counted; they change neither κ nor
+    /// λ̂ (the signal of an override is its own record).
+    pub handled: usize,
+    /// Takeovers where the human did an action. Read and counted, like `handled`.
+    pub acted: usize,
 }
 
 /// Feeds a log into a fresh agent's knowledge before its first episode: every signal into
 /// `estimator` (λ̂ is fitted from them at the first episode start), every granted permission
 /// into `kappa` and every withdrawal out of it, each on the whole class of its row in
 /// `classes` (as the agent applies them). Records are applied in file order.
+///
+/// Takeovers are counted and change nothing: τ is not learned from them (yet), and λ̂ learns
+/// from the signal records.
 ///
 /// Refusals change nothing: the agent's memory of refusals belongs to one agent's lifetime,
 /// so a warm-started agent may ask again. A withdrawal that would leave no level keeps the
@@ -100,6 +108,8 @@ pub fn warm_start(
             }
             Answer::Permission(false) => out.refusals += 1,
             Answer::Withdrawal(false) => {}
+            Answer::Takeover(Takeover::HandleIt, _) => out.handled += 1,
+            Answer::Takeover(Takeover::Act(_), _) => out.acted += 1,
             Answer::Withdrawal(true) => {
                 for &(s, a) in &class {
                     let before = kappa.allowed(s, a);

@@ -206,6 +206,7 @@ fn visited_states_are_marked_from_the_steps() {
         signal: None,
         permission: None,
         withdrawn: false,
+        takeover: None,
         cost: 1.0,
         next_state: f.state(to),
     };

@@ -1,11 +1,12 @@
 //! The feedback log on the bundled campus: logging any human, replaying a log to the same
 //! trajectory and κ, warm starts, fallbacks, and every reader error with its file:line.
 
-use cas_agent::feedback_log::{AnswerKind, FeedbackRecord};
+use cas_agent::feedback_log::{AnswerKind, FeedbackRecord, LoggedTakeover};
 use cas_agent::{
     AgentError, EpisodeLog, Exploration, Fallback, FeedbackLog, FeedbackLogWriter, GatedScope,
     HumanKind, LoggingHuman, ReplayHuman, warm_start,
 };
+use cas_feedback::{Human, HumanTruth, Signal, Takeover};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
@@ -57,8 +58,14 @@ fn a_logged_simulated_run_replays_to_the_same_trajectory_and_kappa() {
         .flat_map(|l| l.signals())
         .filter(|s| !s.proceeds())
         .count();
+    let takeovers: usize = logs
+        .iter()
+        .flat_map(|l| &l.steps)
+        .filter(|s| s.takeover.is_some())
+        .count();
     assert!(signals > 0 && permissions > 0, "{signals} {permissions}");
-    assert_eq!(log.records.len(), signals + permissions + stops);
+    let answers = signals + permissions + stops + takeovers;
+    assert_eq!(log.records.len(), answers);
     for r in &log.records {
         let rec: &FeedbackRecord = &r.record;
         let step = &logs[rec.episode as usize].steps[rec.step.unwrap()];
@@ -79,6 +86,13 @@ fn a_logged_simulated_run_replays_to_the_same_trajectory_and_kappa() {
                 assert_eq!(rec.level, setup.levels.levels.name(step.level));
                 assert!(step.signal.is_some_and(|s| !s.proceeds()));
                 assert_eq!(rec.withdrawn, Some(step.withdrawn));
+            }
+            AnswerKind::Takeover => {
+                // The simulated human always hands the step to τ.
+                assert_eq!(rec.takeover, Some(LoggedTakeover::HandleIt));
+                assert_eq!(step.takeover, Some(Takeover::HandleIt));
+                let led_to = setup.dm.state_name(step.next_state);
+                assert_eq!(rec.led_to.as_deref(), Some(led_to));
             }
         }
         // The visible features are recorded; the hidden visibility only at crosswalks.
@@ -114,9 +128,9 @@ fn a_logged_simulated_run_replays_to_the_same_trajectory_and_kappa() {
     let (replay, writer) = human.into_parts();
     assert_eq!(
         (replay.replayed(), replay.fallbacks(), replay.unused()),
-        (signals + permissions + stops, 0, 0)
+        (answers, 0, 0)
     );
-    assert_eq!(writer.written(), signals + permissions + stops);
+    assert_eq!(writer.written(), answers);
     let again = FeedbackLog::read(&second).unwrap();
     for (a, b) in log.records.iter().zip(&again.records) {
         assert_eq!(b.record.human, HumanKind::Replay);
@@ -298,8 +312,8 @@ fn the_reader_names_the_file_line_and_field_of_every_bad_record() {
             "log.jsonl:2: not a feedback record: key must be a string",
         ),
         (
-            format!("{good}\n\n{}", line(|v| v["v"] = 4.into())),
-            "log.jsonl:3: field `v`: log format version 4 is not supported (this build reads 1 to 3)",
+            format!("{good}\n\n{}", line(|v| v["v"] = 5.into())),
+            "log.jsonl:3: field `v`: log format version 5 is not supported (this build reads 1 to 4)",
         ),
         (
             line(|v| v["asked"] = "2026-12-13T16:59:58Z".into()),
@@ -330,7 +344,7 @@ fn the_reader_names_the_file_line_and_field_of_every_bad_record() {
                 v["v"] = 2.into();
                 v.as_object_mut().unwrap().remove("signal");
             }),
-            "log.jsonl:1: a `withdrawal` record needs the field `withdrawn` and neither `signal` nor `granted`",
+            "log.jsonl:1: a `withdrawal` record needs the field `withdrawn` and none of `signal`, `granted`, `takeover`, `led_to`",
         ),
         (
             line(|v| {
@@ -358,13 +372,13 @@ fn the_reader_names_the_file_line_and_field_of_every_bad_record() {
         ),
         (
             line(|v| v["kind"] = "permission".into()),
-            "log.jsonl:1: a `permission` record needs the field `granted` and neither `signal` nor `withdrawn`",
+            "log.jsonl:1: a `permission` record needs the field `granted` and none of `signal`, `withdrawn`, `takeover`, `led_to`",
         ),
         (
             line(|v| {
                 v.as_object_mut().unwrap().remove("signal");
             }),
-            "log.jsonl:1: a `signal` record needs the field `signal` and neither `granted` nor `withdrawn`",
+            "log.jsonl:1: a `signal` record needs the field `signal` and none of `granted`, `withdrawn`, `takeover`, `led_to`",
         ),
         (
             line(|v| v["state"] = "zz".into()),
@@ -395,6 +409,248 @@ fn the_reader_names_the_file_line_and_field_of_every_bad_record() {
         let got = error_of(&text);
         assert!(got.starts_with(expected), "got {got:?}\nwant {expected:?}");
     }
+}
+
+/// A valid version-4 takeover record at level none in room d, with `edit` applied.
+fn takeover(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    line(|v| {
+        v["v"] = 4.into();
+        v["kind"] = "takeover".into();
+        v["level"] = "none".into();
+        v.as_object_mut().unwrap().remove("signal");
+        v["takeover"] = "handle_it".into();
+        v["led_to"] = "d".into();
+        edit(v);
+    })
+}
+
+#[test]
+fn the_reader_names_the_file_line_and_field_of_every_bad_takeover() {
+    assert_eq!(error_of(&takeover(|_| {})), "no error");
+    let acted = takeover(|v| v["takeover"] = serde_json::json!({"act": "east"}));
+    assert_eq!(error_of(&acted), "no error");
+    // After an override, at a supervised level.
+    assert_eq!(
+        error_of(&takeover(|v| v["level"] = "supervised".into())),
+        "no error"
+    );
+    // An action not applicable in the state: every campus action is applicable everywhere,
+    // so that message is tested on a smaller domain (`feedback_log::read`'s unit tests).
+    let cases: Vec<(String, String)> = vec![
+        (
+            takeover(|v| v["v"] = 3.into()),
+            "log.jsonl:1: a `takeover` record needs log format version 4 (field `v`)".into(),
+        ),
+        (
+            takeover(|v| {
+                v.as_object_mut().unwrap().remove("led_to");
+            }),
+            "log.jsonl:1: a `takeover` record needs the field `led_to`".into(),
+        ),
+        (
+            takeover(|v| {
+                v.as_object_mut().unwrap().remove("takeover");
+            }),
+            "log.jsonl:1: a `takeover` record needs the field `takeover`".into(),
+        ),
+        (
+            takeover(|v| v["signal"] = "none".into()),
+            "log.jsonl:1: a `takeover` record needs the fields `takeover` and `led_to` and none \
+             of `signal`, `granted`, `withdrawn`"
+                .into(),
+        ),
+        (
+            line(|v| {
+                v["v"] = 4.into();
+                v["led_to"] = "d".into();
+            }),
+            "log.jsonl:1: a `signal` record needs the field `signal` and none of `granted`, \
+             `withdrawn`, `takeover`, `led_to`"
+                .into(),
+        ),
+        (
+            takeover(|v| v["takeover"] = serde_json::json!({"act": "fly"})),
+            "log.jsonl:1: field `takeover`: `fly` is not an action of domain `campus` (actions: "
+                .into(),
+        ),
+        (
+            takeover(|v| v["takeover"] = "maybe".into()),
+            "log.jsonl:1: not a feedback record: unknown variant `maybe`".into(),
+        ),
+        (
+            takeover(|v| v["led_to"] = "zz".into()),
+            "log.jsonl:1: field `led_to`: `zz` is not a state of domain `campus`".into(),
+        ),
+        (
+            takeover(|v| v["level"] = "verified".into()),
+            "log.jsonl:1: field `level`: level `verified` is Verified: the human takes over only \
+             at a manual level or after an override at a supervised one"
+                .into(),
+        ),
+        (
+            takeover(|v| v["timeout"] = true.into()),
+            "log.jsonl:1: field `timeout`: only a `signal` record can be given by a timeout".into(),
+        ),
+    ];
+    for (text, expected) in cases {
+        let got = error_of(&text);
+        assert!(got.starts_with(&expected), "got {got:?}\nwant {expected:?}");
+    }
+}
+
+/// The simulated human, except that when it acts instead of the agent it does the first
+/// applicable action other than the agent's (or the agent's, when there is no other).
+struct Chooser<'a> {
+    truth: HumanTruth,
+    dm: &'a cas_domain::DomainModel,
+}
+
+impl Human for Chooser<'_> {
+    fn feedback(
+        &mut self,
+        s: cas_domain::StateId,
+        a: cas_domain::ActionId,
+        level: cas_autonomy::Level,
+        draw: f64,
+    ) -> Signal {
+        self.truth.feedback(s, a, level, draw)
+    }
+
+    fn permit(
+        &mut self,
+        s: cas_domain::StateId,
+        a: cas_domain::ActionId,
+        level: cas_autonomy::Level,
+    ) -> bool {
+        self.truth.permit(s, a, level)
+    }
+
+    fn withdraw(
+        &mut self,
+        s: cas_domain::StateId,
+        a: cas_domain::ActionId,
+        level: cas_autonomy::Level,
+        signal: Signal,
+    ) -> bool {
+        self.truth.withdraw(s, a, level, signal)
+    }
+
+    fn take_over(
+        &mut self,
+        s: cas_domain::StateId,
+        a: cas_domain::ActionId,
+        _: cas_autonomy::Level,
+        _: Option<Signal>,
+    ) -> Takeover {
+        let other = self
+            .dm
+            .rows(s)
+            .map(|r| self.dm.row_action(r))
+            .find(|&b| b != a);
+        Takeover::Act(other.unwrap_or(a))
+    }
+}
+
+impl cas_agent::Observer for Chooser<'_> {}
+
+#[test]
+fn a_persons_takeovers_are_logged_with_where_they_led_and_replay_exactly() {
+    let setup = Setup::new();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("chooser.jsonl");
+    let chooser = Chooser {
+        truth: setup.truth.clone(),
+        dm: &setup.dm,
+    };
+    let (logs, kappa) = logged_run(&setup, chooser, HumanKind::Operator, &path, 3);
+    let steps: Vec<_> = logs.iter().flat_map(|l| &l.steps).collect();
+    let acted: Vec<_> = steps
+        .iter()
+        .filter(|s| matches!(s.takeover, Some(Takeover::Act(_))))
+        .collect();
+    assert!(!acted.is_empty(), "the person never acted");
+    let log = FeedbackLog::read(&path).unwrap();
+    let records: Vec<_> = log
+        .records
+        .iter()
+        .filter(|r| r.record.kind == AnswerKind::Takeover)
+        .collect();
+    assert_eq!(records.len(), acted.len());
+    for (r, step) in records.iter().zip(&acted) {
+        let r = &r.record;
+        assert_eq!(r.v, 4);
+        assert_eq!(r.action, setup.dm.action_name(step.action));
+        assert_eq!(
+            r.takeover,
+            Some(LoggedTakeover::Act(
+                setup.dm.action_name(step.executed()).to_string()
+            ))
+        );
+        assert_eq!(
+            r.led_to.as_deref(),
+            Some(setup.dm.state_name(step.next_state))
+        );
+    }
+
+    // The replay gives the same choices: the same steps, κ and answers, none unused.
+    let replay = ReplayHuman::new(&log, &setup.dm, &setup.levels.levels, Fallback::Stop).unwrap();
+    let mut agent = setup.agent(GATED);
+    let mut human = replay;
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for (e, expected) in logs.iter().enumerate() {
+        let got = agent
+            .run_episode_observed(&setup.world(), &mut human, &mut rng)
+            .unwrap();
+        assert_eq!(got.steps, expected.steps, "episode {e}");
+    }
+    assert_eq!(agent.kappa(), &kappa);
+    assert_eq!((human.fallbacks(), human.unused()), (0, 0));
+
+    // A warm start reads the takeovers and counts them.
+    let mut kappa0 = setup.kappa0();
+    let mut estimator =
+        cas_agent::estimator_for(&setup.feedback, &setup.dm, &setup.levels.levels).unwrap();
+    let classes = cas_autonomy::KappaClasses::singletons(setup.dm.n_rows());
+    let warm = warm_start(
+        &log,
+        &setup.dm,
+        &setup.levels.levels,
+        &mut kappa0,
+        &classes,
+        estimator.as_mut(),
+    )
+    .unwrap();
+    assert_eq!((warm.acted, warm.handled), (acted.len(), 0));
+}
+
+#[test]
+fn a_log_before_version_4_replays_a_takeover_as_handling_it() {
+    // A v3 log with no records: a manual step is handled by τ, not stopped by the fallback.
+    let setup = Setup::new();
+    let s = setup.campus.room_state("d").unwrap();
+    let record = |v: u32| {
+        line(|r| {
+            r["v"] = v.into();
+            r["state_id"] = s.index().into();
+        })
+    };
+    let v3 = FeedbackLog::parse("old.jsonl", &record(3)).unwrap();
+    let mut old = ReplayHuman::new(&v3, &setup.dm, &setup.levels.levels, Fallback::Stop).unwrap();
+    let a = setup.dm.action_id("east").unwrap();
+    let none = setup.levels.levels.level("none").unwrap();
+    assert_eq!(old.take_over(s, a, none, None), Takeover::HandleIt);
+    assert_eq!(old.fallbacks(), 0);
+    // A v4 log without the answer falls back (here: stops, naming the question).
+    let v4 = FeedbackLog::parse("new.jsonl", &record(4)).unwrap();
+    let mut new = ReplayHuman::new(&v4, &setup.dm, &setup.levels.levels, Fallback::Stop).unwrap();
+    assert_eq!(new.take_over(s, a, none, None), Takeover::HandleIt);
+    let halt = cas_agent::Observer::halt(&mut new).unwrap();
+    assert!(
+        halt.starts_with(
+            "the feedback log new.jsonl has no takeover for action `east` in state `d`"
+        ),
+        "{halt}"
+    );
 }
 
 #[test]

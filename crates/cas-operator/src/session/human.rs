@@ -4,7 +4,7 @@
 use cas_agent::{EpisodeStart, ObservedHuman, Observer, Step, StepStart};
 use cas_autonomy::Level;
 use cas_domain::{ActionId, StateId};
-use cas_feedback::{Human, Signal};
+use cas_feedback::{Human, Signal, Takeover};
 
 /// A permission request of gated exploration deferred to the episode's review.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -111,6 +111,16 @@ impl Human for Tracker<'_> {
 
     fn withdraw(&mut self, s: StateId, a: ActionId, level: Level, signal: Signal) -> bool {
         self.inner.withdraw(s, a, level, signal)
+    }
+
+    fn take_over(
+        &mut self,
+        s: StateId,
+        a: ActionId,
+        level: Level,
+        signal: Option<Signal>,
+    ) -> Takeover {
+        self.inner.take_over(s, a, level, signal)
     }
 }
 

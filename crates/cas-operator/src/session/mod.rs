@@ -6,6 +6,7 @@ mod record;
 
 use std::path::Path;
 
+use cas_agent::feedback_log::LoggedTakeover;
 use cas_agent::{
     Agent, AgentConfig, AgentError, Exploration, FeedbackLog, GatedScope, LogError, Step,
     WarmStart, World, estimator_for, warm_start,
@@ -14,6 +15,7 @@ use cas_autonomy::{AutonomyProfile, Level};
 use cas_domain::{DomainModel, Ssp};
 use cas_experiment::spec::TaskSpec;
 use cas_experiment::{BundleError, DomainBundle, LoadedSpec, SpecError, TaskChoice};
+use cas_feedback::Takeover;
 use cas_solver::SolverConfig;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -284,6 +286,10 @@ impl Session {
                         level: level(l),
                         granted,
                         deferred: self.batch_permissions && !granted,
+                    }),
+                    takeover: s.takeover.map(|t| match t {
+                        Takeover::HandleIt => LoggedTakeover::HandleIt,
+                        Takeover::Act(b) => LoggedTakeover::Act(dm.action_name(b).to_string()),
                     }),
                     cost: s.cost,
                     next_state: dm.state_name(s.next_state).to_string(),

@@ -49,7 +49,11 @@ pub struct StepRecord {
     pub signal: Option<cas_agent::feedback_log::LoggedSignal>,
     /// The permission asked by gated exploration, if any.
     pub permission: Option<PermissionRecord>,
-    /// C̄ of the step.
+    /// What the person did when they acted instead of the agent (`handle_it`, or `act` with
+    /// the action they did); absent when the agent acted.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub takeover: Option<cas_agent::feedback_log::LoggedTakeover>,
+    /// C̄ of the step: of the executed action (the person's, when they did one).
     pub cost: f64,
     /// The state reached.
     pub next_state: String,
@@ -141,6 +145,10 @@ pub struct WarmStartRecord {
     pub already_allowed: usize,
     /// Refusals read (they change nothing).
     pub refusals: usize,
+    /// Takeovers read where the person handled it (τ); they change nothing.
+    pub handled: usize,
+    /// Takeovers read where the person did an action; they change nothing.
+    pub acted: usize,
 }
 
 /// Writes `session.json` into `dir` (through a temporary file, so it is whole or absent).
