@@ -219,6 +219,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             grants: w.grants,
             already_allowed: w.already_allowed,
             refusals: w.refusals,
+            withdrawals: w.withdrawals,
             handled: w.handled,
             acted: w.acted,
         }),

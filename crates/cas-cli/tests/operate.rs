@@ -145,7 +145,7 @@ fn operate(tui: &mut Tui, act: bool) -> (Vec<char>, Option<String>) {
         } else if screen.contains("[y] grant") {
             permissions += 1;
             if permissions % 2 == 0 { 'n' } else { 'y' }
-        } else if screen.contains("[t] handle it (τ)") {
+        } else if screen.contains("[t] handle") {
             match other_action(&screen) {
                 Some(k) if act && chosen.is_none() && screen.contains("no autonomy (none)") => {
                     chosen = Some(screen.clone());
@@ -166,14 +166,15 @@ fn operate(tui: &mut Tui, act: bool) -> (Vec<char>, Option<String>) {
     (sent, chosen)
 }
 
-/// The key of a takeover's first action that is not the agent's plan (`[2] west`), if the
+/// The key of a takeover's first action that is not the agent's plan (`[1] south`), if the
 /// screen offers one.
 fn other_action(screen: &str) -> Option<char> {
-    screen.split("   ").find_map(|item| {
-        let item = item.trim_start();
-        let mut chars = item.chars();
-        let (open, k, close) = (chars.next()?, chars.next()?, chars.next()?);
-        (open == '[' && k.is_ascii_digit() && close == ']' && !item.contains("(the agent's plan)"))
+    screen.match_indices('[').find_map(|(i, _)| {
+        let rest = &screen[i..];
+        let mut chars = rest.chars();
+        let (_, k, close, space) = (chars.next()?, chars.next()?, chars.next()?, chars.next()?);
+        let label = rest[4..].split(['│', '\n']).next()?.split("   ").next()?;
+        (k.is_ascii_digit() && close == ']' && space == ' ' && !label.contains("agent's plan"))
             .then_some(k)
     })
 }
@@ -439,7 +440,7 @@ fn agree(tui: &mut Tui) -> (Vec<char>, bool, bool) {
             Some('a')
         } else if screen.contains("[y] grant") {
             Some('y')
-        } else if screen.contains("[t] handle it (τ)") {
+        } else if screen.contains("[t] handle") {
             Some('t')
         } else {
             panic!("question {n} offers no known key:\n{screen}");
@@ -649,6 +650,7 @@ fn a_person_picks_an_action_at_level_none_and_the_replay_reproduces_it() {
         .collect();
     assert_eq!(acted.len(), 1, "{log:?}");
     let record = acted[0];
+    eprintln!("the takeover record: {record}");
     assert_eq!(
         (&record["level"], &record["v"]),
         (&"none".into(), &4.into())
@@ -714,4 +716,46 @@ fn a_person_picks_an_action_at_level_none_and_the_replay_reproduces_it() {
             "{stdout}"
         );
     }
+}
+
+#[test]
+fn on_the_av_from_behind_the_person_chooses_among_the_real_actions_and_the_replay_agrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("av");
+    let task = ["operate", "av-passing"];
+    let mut args = task.to_vec();
+    args.extend(["--out", out.to_str().unwrap()]);
+    let mut tui = Tui::spawn(&args);
+    let (sent, chosen) = operate(&mut tui, true);
+    assert!(tui.wait_exit().success(), "{}", tui.contents());
+    let screen = chosen.expect("no takeover at level none offered another action");
+    eprintln!("the AV's takeover question:\n{screen}");
+    // Behind the parked car, the lane unseen: the person is offered the state's actions, not
+    // only the agent's `go`.
+    assert!(screen.contains("county-road/behind"), "{screen}");
+    assert!(screen.contains("go (the agent's plan)"), "{screen}");
+    let offered = ('1'..='9')
+        .filter(|k| screen.contains(&format!("[{k}] ")))
+        .count();
+    assert!(offered >= 2, "{screen}");
+    let log = read_log(&out);
+    assert_eq!(log.len(), sent.len());
+    let operated = session(&out);
+
+    let replayed_dir = dir.path().join("av-replay");
+    let o = Command::new(CAS)
+        .args(task)
+        .args(["--replay", out.join("feedback.jsonl").to_str().unwrap()])
+        .args([
+            "--fallback",
+            "stop",
+            "--out",
+            replayed_dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let replayed = session(&replayed_dir);
+    assert_eq!(replayed["episodes"], operated["episodes"]);
+    assert_eq!(replayed["kappa"], operated["kappa"]);
 }

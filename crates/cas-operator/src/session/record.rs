@@ -145,6 +145,8 @@ pub struct WarmStartRecord {
     pub already_allowed: usize,
     /// Refusals read (they change nothing).
     pub refusals: usize,
+    /// Withdrawals that narrowed κ.
+    pub withdrawals: usize,
     /// Takeovers read where the person handled it (τ); they change nothing.
     pub handled: usize,
     /// Takeovers read where the person did an action; they change nothing.
