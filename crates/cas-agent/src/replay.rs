@@ -44,7 +44,8 @@ pub enum Fallback {
         /// Give the proceeding signal (⊕, ∅) if true, the stopping one (⊖, ⊘) if false.
         proceed: bool,
         /// Grant every permission if true, refuse every one if false; a human that refuses
-        /// also withdraws the level after every stop, one that grants never does.
+        /// also withdraws the level after every stop, one that grants never does. Either
+        /// hands every takeover to τ.
         grant: bool,
     },
 }

@@ -20,9 +20,9 @@ pub enum FallbackArg {
     Stop,
     /// Ask the simulated human (human.ron).
     Simulated,
-    /// Let the agent proceed (⊕ or ∅) and grant every permission.
+    /// Let the agent proceed (⊕ or ∅), grant every permission, hand every takeover to τ.
     Proceed,
-    /// Stop the agent (⊖ or ⊘) and refuse every permission.
+    /// Stop the agent (⊖ or ⊘), refuse every permission, hand every takeover to τ.
     Refuse,
 }
 

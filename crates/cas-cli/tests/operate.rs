@@ -759,3 +759,80 @@ fn on_the_av_from_behind_the_person_chooses_among_the_real_actions_and_the_repla
     assert_eq!(replayed["episodes"], operated["episodes"]);
     assert_eq!(replayed["kappa"], operated["kappa"]);
 }
+
+#[test]
+fn after_an_override_the_person_chooses_an_action_and_the_replay_agrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("override");
+    let task = TASK;
+    let mut args = task.to_vec();
+    args.extend(["--out", out.to_str().unwrap()]);
+    let mut tui = Tui::spawn(&args);
+    // Override the first supervised step and do another action than the agent's; otherwise
+    // agree (approve, let it run, grant, keep, hand takeovers to τ).
+    let (mut overrode, mut chosen, mut sent) = (false, None, Vec::new());
+    for n in 1.. {
+        if !tui.wait_for(&format!("Question {n}:")) {
+            break;
+        }
+        let screen = tui.contents();
+        let key = if screen.contains("[l] let it run ∅") {
+            if overrode { 'l' } else { 'o' }
+        } else if screen.contains("[t] handle") {
+            match other_action(&screen) {
+                Some(k) if chosen.is_none() && screen.contains("you overrode `") => {
+                    chosen = Some(screen.clone());
+                    k
+                }
+                _ => 't',
+            }
+        } else if screen.contains("[a] approve ⊕") {
+            'a'
+        } else if screen.contains("[y] grant") {
+            'y'
+        } else if screen.contains("[k] keep the level") {
+            'k'
+        } else {
+            panic!("question {n} offers no known key:\n{screen}");
+        };
+        overrode |= key == 'o';
+        tui.key(key);
+        sent.push(key);
+        assert!(n < 300, "the session did not end");
+    }
+    assert!(tui.wait_exit().success(), "{}", tui.contents());
+    let screen = chosen.unwrap_or_else(|| panic!("no override offered another action: {sent:?}"));
+    assert!(screen.contains("what do you do instead?"), "{screen}");
+    // The override is a signal about the agent's action; the takeover names the action done.
+    let log = read_log(&out);
+    assert_eq!(log.len(), sent.len());
+    let at = log
+        .iter()
+        .position(|r| r["signal"] == "override")
+        .expect("no override logged");
+    let takeover = log[at + 1..]
+        .iter()
+        .find(|r| r["kind"] == "takeover")
+        .expect("no takeover after the override");
+    assert_eq!(takeover["level"], log[at]["level"]);
+    assert_eq!(takeover["action"], log[at]["action"]);
+    assert!(takeover["takeover"].get("act").is_some(), "{takeover}");
+    let operated = session(&out);
+
+    let replayed_dir = dir.path().join("override-replay");
+    let o = Command::new(CAS)
+        .args(task)
+        .args(["--replay", out.join("feedback.jsonl").to_str().unwrap()])
+        .args([
+            "--fallback",
+            "stop",
+            "--out",
+            replayed_dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let replayed = session(&replayed_dir);
+    assert_eq!(replayed["episodes"], operated["episodes"]);
+    assert_eq!(replayed["kappa"], operated["kappa"]);
+}
