@@ -16,7 +16,8 @@ pub struct Step {
     /// The level component of the CAS state s̄ = (s, l_prev): the level of the previous step
     /// (the start level for the first step).
     pub level_before: Level,
-    /// The domain action a.
+    /// The domain action a the agent chose (when the human took over and did another one,
+    /// that one is [`Step::executed`]).
     pub action: ActionId,
     /// The level the action was executed at (after exploration).
     pub level: Level,
