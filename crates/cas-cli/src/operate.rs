@@ -20,9 +20,9 @@ pub enum FallbackArg {
     Stop,
     /// Ask the simulated human (human.ron).
     Simulated,
-    /// Let the agent proceed (⊕ or ∅) and grant every permission.
+    /// Let the agent proceed (⊕ or ∅), grant every permission, hand every takeover to τ.
     Proceed,
-    /// Stop the agent (⊖ or ⊘) and refuse every permission.
+    /// Stop the agent (⊖ or ⊘), refuse every permission, hand every takeover to τ.
     Refuse,
 }
 
@@ -219,6 +219,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             grants: w.grants,
             already_allowed: w.already_allowed,
             refusals: w.refusals,
+            withdrawals: w.withdrawals,
+            handled: w.handled,
+            acted: w.acted,
         }),
         _ => None,
     };
