@@ -91,9 +91,11 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
             "cas-compose",
             "cas-agent",
         ],
-        "cas-report" => &[],
-        "cas-experiment" => &[
-            "cas-ssp",
+        // Its atomic write is cas-domain's, the workspace's one.
+        "cas-report" => &["cas-domain"],
+        // The domain directory's owner: the kinds' loaders, the agent's vocabulary for specs;
+        // nothing that runs, plots or writes run directories.
+        "cas-bundle" => &[
             "cas-domain",
             "cas-autonomy",
             "cas-feedback",
@@ -103,24 +105,35 @@ fn allowed_internal(krate: &str) -> Option<&'static [&'static str]> {
             "cas-av",
             "cas-generic",
             "cas-agent",
+        ],
+        "cas-experiment" => &[
+            "cas-ssp",
+            "cas-domain",
+            "cas-autonomy",
+            "cas-feedback",
+            "cas-compose",
+            "cas-solver",
+            "cas-agent",
+            "cas-bundle",
             "cas-report",
         ],
-        // The operator's UI sits at the level of the experiments: it loads domains and
-        // specs through them and drives the agent.
+        // The operator's UI loads domains and specs through their owner (not the experiment
+        // runner) and drives the agent.
         "cas-operator" => &[
             "cas-domain",
             "cas-autonomy",
             "cas-feedback",
             "cas-solver",
             "cas-agent",
-            "cas-experiment",
+            "cas-bundle",
         ],
         // Automation: it builds and runs the `cas` binary and links none of the crates, so
         // `cargo xtask` compiles in seconds.
         "xtask" => &[],
         // The example downstream crate: its own kind against the public API of the domain
-        // and experiment layers, run through cas-cli's library (docs/own-kind.md).
-        "cas-example-downstream" => &["cas-domain", "cas-experiment", "cas-cli"],
+        // layer and of the domain directory's owner, run through cas-cli's library
+        // (docs/own-kind.md).
+        "cas-example-downstream" => &["cas-domain", "cas-bundle", "cas-cli"],
         "cas-cli" => return None,
         _ => return None,
     })

@@ -25,7 +25,7 @@ fn paper_and_settings(dir: &std::path::Path) -> (PaperReference, RunSettings) {
             let bundle = loaded.load_domain().ok();
             let spec = &loaded.spec;
             (
-                spec.paper.reference(&spec.name),
+                cas_experiment::paper_reference(spec.paper, &spec.name),
                 cas_experiment::run_settings(spec, bundle.as_ref(), dir),
             )
         }

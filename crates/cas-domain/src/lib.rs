@@ -10,10 +10,12 @@
 //! - Validation goes through [`cas_ssp::check`] and renders each defect with state and action
 //!   names, all at once.
 
+mod atomic;
 mod model;
 mod pattern;
 mod source;
 
+pub use atomic::{temp_path, write_atomic, write_atomic_with};
 pub use cas_ssp::{ActionId, Ssp, StateId, Successor};
 pub use model::{DomainBuilder, DomainError, DomainModel, FeatureSchema};
 pub use pattern::{ActionFilter, CompiledPattern, Pattern, PatternError};

@@ -10,7 +10,7 @@ use cas_solver::{SolverConfig, SparseSsp, solve};
 use cas_ssp::Ssp;
 use serde::Serialize;
 
-use crate::bundle::DomainBundle;
+use cas_bundle::bundle::DomainBundle;
 
 /// Which λ (and κ) a one-off composition uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,15 +1,14 @@
 #![doc = include_str!("../README.md")]
 //!
-//! The experiment layer of `cas`: a domain directory loaded into a whole CAS
-//! ([`bundle::DomainBundle`]), experiment specifications ([`spec`]), and the runner that repeats
-//! the learning loop over seeded, parallel trials and writes a run directory ([`mod@run`]).
+//! The experiment layer of `cas`: the runner that repeats the learning loop over seeded,
+//! parallel trials and writes a run directory ([`mod@run`]), sweeps ([`sweep`]) and `cas
+//! inspect`/`solve` ([`inspect`]). Domain directories ([`bundle::DomainBundle`]), the kinds'
+//! registry ([`domain`]) and experiment specifications ([`spec`]) are `cas-bundle`'s,
+//! re-exported here at the paths they have always had.
 //!
 //! # Design decisions
-//! - Every file of a domain directory is parsed by its owner crate; this crate only picks the
-//!   loader of the kind `domain.ron` names (`kind: "campus"`; [`domain::kinds`]: the built-in
-//!   kinds and those a downstream crate adds with [`domain::register`]), and collects every
-//!   problem before failing. The runner, `cas inspect`/`solve`/`operate` see the domain
-//!   only through the [`TaskDomain`] trait.
+//! - The runner and `cas inspect`/`solve` see the domain only through the [`TaskDomain`]
+//!   trait; which loader reads `domain.ron` is `cas-bundle`'s business.
 //! - Randomness: trial K of a run with base seed B draws from `ChaCha8Rng::seed_from_u64(B)` on
 //!   streams 3K (the agent: execution and exploration), 3K + 1 (the simulated human's noise) and
 //!   3K + 2 (the task draws), so results do not depend on the thread count or on the order trials
@@ -17,17 +16,15 @@
 //! - Wall-clock times appear only in `manifest.json` and in log lines, never in the CSV files or
 //!   `summary.md`, which are byte-identical for the same spec and seed.
 
-pub mod bundle;
-pub mod domain;
+// The domain directory's owner, at the paths this crate has always offered them.
+// (`scaffold` names both the module and its function, as before.)
+pub use cas_bundle::{bundle, domain, scaffold, spec, suggest};
 pub mod inspect;
 pub mod limits;
 mod progress;
 pub mod run;
 pub mod rundir;
-pub mod scaffold;
 pub mod settings;
-pub mod spec;
-pub mod suggest;
 pub mod sweep;
 
 pub use bundle::{BundleError, DomainBundle, Problem};
@@ -39,8 +36,8 @@ pub use run::{
     TrialRows, TrialSeeds, TrialSink, agent_config, level_table, plan, run,
 };
 pub use rundir::{GitInfo, Provenance};
-pub use scaffold::{ScaffoldError, scaffold};
-pub use settings::run_settings;
+pub use scaffold::ScaffoldError;
+pub use settings::{paper_reference, run_settings};
 pub use spec::{
     CompetenceSpec, ExperimentSpec, LoadedSpec, Setting, SpecError, SpecOrigin, SweepVariant,
     domain_of,

@@ -2,7 +2,7 @@
 //! is allocated or written, so a run that cannot fit is refused at once instead of aborting
 //! hours later.
 
-use crate::spec::ExperimentSpec;
+use cas_bundle::spec::ExperimentSpec;
 
 /// Bytes per CAS state of one trial's models: the composed CAS compiled for the solver, its
 /// warm starts and the competence χ, with margin (docs/reliability.md measures a peak of
@@ -78,7 +78,7 @@ pub fn available_memory() -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::LoadedSpec;
+    use cas_bundle::spec::LoadedSpec;
 
     #[test]
     fn the_estimate_grows_with_states_episodes_and_trials_in_flight() {

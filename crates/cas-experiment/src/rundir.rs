@@ -515,7 +515,7 @@ pub struct Provenance {
     /// The binary crate's enabled cargo features.
     pub features: Vec<String>,
     /// The domain kinds the binary registered besides the built-in ones
-    /// ([`crate::domain::register`]; empty for `cas` itself), whose code the revision above
+    /// ([`cas_bundle::domain::register`]; empty for `cas` itself), whose code the revision above
     /// does not cover. `manifest.json` lists them as `registered_kinds` when there are any.
     pub registered_kinds: Vec<String>,
 }

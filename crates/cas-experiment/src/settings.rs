@@ -4,10 +4,27 @@
 use std::path::Path;
 
 use cas_feedback::HumanTransition;
-use cas_report::RunSettings;
+use cas_report::{PaperReference, RunSettings};
 
-use crate::bundle::DomainBundle;
-use crate::spec::{CompetenceSpec, ExperimentSpec, ExplorationSpec, GatedScopeSpec, TaskSpec};
+use cas_bundle::bundle::DomainBundle;
+use cas_bundle::spec::{
+    CompetenceSpec, ExperimentSpec, ExplorationSpec, GatedScopeSpec, PaperSpec, TaskSpec,
+};
+
+/// The reference values of `paper` that `summary.md` compares with, titled with `experiment`.
+///
+/// A function of the runner rather than a method of [`PaperSpec`]: the reference numbers are
+/// cas-report's, and the spec's owner (cas-bundle) does not depend on the report.
+pub fn paper_reference(paper: PaperSpec, experiment: &str) -> PaperReference {
+    let mut r = match paper {
+        PaperSpec::CampusSingle => PaperReference::campus_single(),
+        PaperSpec::CampusRandom => PaperReference::campus_random(),
+        PaperSpec::AvPassing => PaperReference::av_passing(),
+        PaperSpec::None => PaperReference::none(experiment),
+    };
+    r.experiment = experiment.to_string();
+    r
+}
 
 /// A spec value in compact RON, as `config.ron` spells it.
 fn ron_text<T: serde::Serialize>(value: &T) -> String {
@@ -147,7 +164,7 @@ pub fn run_settings(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::LoadedSpec;
+    use cas_bundle::spec::LoadedSpec;
 
     #[test]
     fn the_bundled_campus_single_lists_what_decides_its_results() {

@@ -13,7 +13,7 @@ use serde::Deserialize;
 
 use crate::run::{RunError, RunMode, RunOptions, RunSummary, default_out, run};
 use crate::rundir::{self, write_atomic};
-use crate::spec::{LoadedSpec, Setting, SpecOrigin};
+use cas_bundle::spec::{LoadedSpec, Setting, SpecOrigin};
 
 /// What a sweep run reports.
 #[derive(Clone, Debug)]

@@ -33,10 +33,10 @@ pub use session::{
 pub enum OperatorError {
     /// The experiment spec (or its domain) could not be loaded.
     #[error("{0}")]
-    Spec(cas_experiment::SpecError),
+    Spec(cas_bundle::SpecError),
     /// The domain directory could not be loaded.
     #[error("{0}")]
-    Bundle(cas_experiment::BundleError),
+    Bundle(cas_bundle::BundleError),
     /// The task does not fit the domain.
     #[error("{0}")]
     Task(String),

@@ -12,8 +12,8 @@ use std::collections::VecDeque;
 
 use cas_agent::{StepStart, World};
 use cas_autonomy::{AutonomyProfile, Level, Levels, Mode};
+use cas_bundle::{Picture, TaskDomain};
 use cas_domain::{DomainModel, StateId};
-use cas_experiment::{Picture, TaskDomain};
 use cas_feedback::{FeedbackProfile, Signal};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};

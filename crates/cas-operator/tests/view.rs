@@ -4,9 +4,9 @@
 
 use cas_agent::StepStart;
 use cas_autonomy::Level;
+use cas_bundle::DomainBundle;
+use cas_bundle::domain::{AvPassing, Campus};
 use cas_domain::Ssp;
-use cas_experiment::DomainBundle;
-use cas_experiment::domain::{AvPassing, Campus};
 use cas_feedback::FeedbackProfile;
 use cas_operator::view::{Prompt, Scene, Screen, campus_rows, render, state_rows};
 use ratatui::Terminal;

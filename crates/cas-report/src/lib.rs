@@ -30,7 +30,8 @@ mod writer;
 use std::path::{Path, PathBuf};
 
 pub use error::ReportError;
-pub use fsio::{write_atomic, write_atomic_with};
+// The workspace's atomic write, at the path its callers have always used.
+pub use cas_domain::{write_atomic, write_atomic_with};
 pub use metrics::{
     EpisodeStat, LevelStat, METRICS_DIR, METRICS_FILES, Metrics, SignalStat, SubsetStat,
 };

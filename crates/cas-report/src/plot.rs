@@ -76,7 +76,7 @@ fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Result<Vec<PathBuf>,
     fsio::write_file(&svg_path, svg.as_bytes())?;
 
     let png_path = dir.join(format!("{stem}.png"));
-    let tmp = fsio::temp_path(&png_path, true);
+    let tmp = cas_domain::temp_path(&png_path, true);
     let drawn = {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
         figure

@@ -24,8 +24,8 @@
 
 use std::sync::Arc;
 
+use cas_bundle::{DomainKind, TaskDomain};
 use cas_domain::{FileError, SourceFile};
-use cas_experiment::{DomainKind, TaskDomain};
 
 mod lift;
 mod loader;
@@ -48,7 +48,7 @@ pub const FILES: [(&str, &str); 7] = [
     ("experiment.ron", include_str!("../domain/experiment.ron")),
 ];
 
-/// The `lift` kind, to register ([`cas_experiment::domain::register`], or
+/// The `lift` kind, to register ([`cas_bundle::domain::register`], or
 /// `cas_cli::main_with(&[KIND])`).
 pub const KIND: DomainKind = DomainKind {
     name: NAME,
@@ -69,14 +69,12 @@ mod tests {
 
     #[test]
     fn registering_the_kind_twice_is_refused_naming_it() {
-        cas_experiment::domain::register(KIND).unwrap();
+        cas_bundle::domain::register(KIND).unwrap();
         assert_eq!(
-            cas_experiment::domain::register(KIND),
-            Err(cas_experiment::RegisterError::AlreadyRegistered(
-                NAME.into()
-            ))
+            cas_bundle::domain::register(KIND),
+            Err(cas_bundle::RegisterError::AlreadyRegistered(NAME.into()))
         );
-        let bundle = cas_experiment::DomainBundle::bundled(NAME, "kappa.ron").unwrap();
+        let bundle = cas_bundle::DomainBundle::bundled(NAME, "kappa.ron").unwrap();
         assert_eq!(bundle.domain.kind(), NAME);
         assert!(bundle.domain_as::<Lift>().is_some());
     }

@@ -1,8 +1,8 @@
 //! The freight-lift domain ([`Lift`]): its floors, start and goal floors, the domain model
 //! built with [`cas_domain::DomainBuilder`], its tasks and its own takeover τ.
 
+use cas_bundle::Task;
 use cas_domain::{ActionId, DomainBuilder, DomainModel, FeatureSchema, Ssp, StateId};
-use cas_experiment::Task;
 use serde::Deserialize;
 
 /// The actions, in the model's order.

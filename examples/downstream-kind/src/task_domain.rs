@@ -3,9 +3,9 @@
 
 use std::any::Any;
 
+use cas_bundle::domain::Takeover;
+use cas_bundle::{Picture, Task, TaskChoice, TaskDomain, TaskSpec};
 use cas_domain::{DomainModel, StateId};
-use cas_experiment::domain::Takeover;
-use cas_experiment::{Picture, Task, TaskChoice, TaskDomain, TaskSpec};
 use rand::RngExt;
 use rand::rngs::ChaCha8Rng;
 

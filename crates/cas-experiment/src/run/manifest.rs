@@ -11,7 +11,7 @@ use super::options::{RunError, RunOptions};
 use super::seeds::TrialSeeds;
 use super::timings::SolveTimings;
 use crate::rundir::{self, GitInfo, RunStatus};
-use crate::spec::{ExperimentSpec, LoadedSpec, SpecOrigin};
+use cas_bundle::spec::{ExperimentSpec, LoadedSpec, SpecOrigin};
 
 /// `manifest.json`: field order is the file's (serde writes fields in declaration order).
 #[derive(Serialize)]

@@ -47,7 +47,7 @@ use self::trial::{TrialContext, TrialOutcome, run_trial};
 use crate::progress::Progress;
 use crate::rundir;
 pub use crate::rundir::RunStatus;
-use crate::spec::{ExperimentSpec, LoadedSpec};
+use cas_bundle::spec::{ExperimentSpec, LoadedSpec};
 
 /// Writes the run directory's `config.ron`, `inputs/` and `manifest.json` (status `planned`)
 /// without running a trial, for runs split into one process per trial
@@ -214,7 +214,7 @@ pub fn run(loaded: &LoadedSpec, options: &RunOptions) -> Result<RunSummary, RunE
     let summary = if only {
         String::new()
     } else {
-        let paper = spec.paper.reference(&spec.name);
+        let paper = crate::settings::paper_reference(spec.paper, &spec.name);
         let report = cas_report::rebuild(
             run_dir,
             &paper,

@@ -9,7 +9,7 @@ use cas_report::ReportError;
 use super::timings::SolveTimings;
 use crate::progress::ProgressMode;
 use crate::rundir::{Provenance, RunDirError};
-use crate::spec::{ExperimentSpec, SpecError};
+use cas_bundle::spec::{ExperimentSpec, SpecError};
 
 /// What a run executes in its directory.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 use cas_agent::{FeedbackLog, LogError};
 
 use super::options::{RunError, RunMode, RunOptions};
-use crate::bundle::DomainBundle;
 use crate::rundir::{self, RunLock, write_atomic};
-use crate::spec::{ExperimentSpec, LoadedSpec, SpecOrigin};
+use cas_bundle::bundle::DomainBundle;
+use cas_bundle::spec::{ExperimentSpec, LoadedSpec, SpecOrigin};
 
 /// `results/<name>/<UTC timestamp>/` (`-2`, `-3`, … appended while it exists).
 pub(crate) fn default_out(name: &str, now: jiff::Timestamp) -> PathBuf {

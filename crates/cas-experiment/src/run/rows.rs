@@ -10,8 +10,8 @@ use cas_report::{
 };
 
 use super::judge::EpisodeVerdict;
-use crate::bundle::DomainBundle;
-use crate::domain::Task;
+use cas_bundle::bundle::DomainBundle;
+use cas_bundle::domain::Task;
 
 /// Where the trial loop puts its rows, in each file's order: a [`TrialWriter`] (the trial's
 /// CSV files) or [`TrialRows`] (memory).

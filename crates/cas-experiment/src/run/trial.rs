@@ -15,9 +15,9 @@ use super::judge::{AgentCompetence, CompetenceCache, EpisodeVerdict, Judge};
 use super::options::RunError;
 use super::rows::{TrialSink, episode_rows, policy_rows};
 use super::seeds::TrialSeeds;
-use crate::bundle::DomainBundle;
 use crate::progress::Progress;
-use crate::spec::{CompetenceSpec, ExperimentSpec};
+use cas_bundle::bundle::DomainBundle;
+use cas_bundle::spec::{CompetenceSpec, ExperimentSpec};
 
 /// The simulated human: the truth of `human.ron`, answering with its own random stream (the
 /// draw the agent passes is ignored, so the human's noise does not depend on how many draws
@@ -203,8 +203,8 @@ pub(super) fn run_trial(
 mod tests {
     use super::*;
     use crate::run::judge::{fraction, verdicts};
-    use crate::spec::LoadedSpec;
     use cas_agent::metrics::{Competence, level_optimality, reachable_under};
+    use cas_bundle::spec::LoadedSpec;
 
     #[test]
     fn verdict_fractions_equal_level_optimality() {

@@ -1,7 +1,6 @@
-//! Integration tests of cas-experiment: the loader, and quick-budget runs into temporary
+//! Integration tests of cas-experiment: quick-budget runs into temporary
 //! directories (every file, determinism across thread counts, summaries).
 
-mod bundle;
 mod runs;
 mod sweep;
 mod warm;

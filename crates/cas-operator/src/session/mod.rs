@@ -11,9 +11,9 @@ use cas_agent::{
     WarmStart, World, estimator_for, warm_start,
 };
 use cas_autonomy::{AutonomyProfile, Level};
+use cas_bundle::spec::TaskSpec;
+use cas_bundle::{BundleError, DomainBundle, LoadedSpec, SpecError, TaskChoice};
 use cas_domain::{DomainModel, Ssp};
-use cas_experiment::spec::TaskSpec;
-use cas_experiment::{BundleError, DomainBundle, LoadedSpec, SpecError, TaskChoice};
 use cas_solver::SolverConfig;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;

@@ -150,15 +150,11 @@ pub struct WarmStartRecord {
 pub fn write_session(dir: &Path, file: &SessionFile<'_>) -> Result<PathBuf, OperatorError> {
     let path = dir.join("session.json");
     let text = serde_json::to_string_pretty(file).expect("a session serialises") + "\n";
-    cas_experiment::rundir::write_atomic(&path, text.as_bytes()).map_err(|e| match e {
-        cas_experiment::rundir::RunDirError::Io { path, source } => OperatorError::Io {
+    cas_domain::write_atomic(&path, text.as_bytes()).map_err(|(path, source)| {
+        OperatorError::Io {
             path: path.display().to_string(),
             source,
-        },
-        other => OperatorError::Io {
-            path: path.display().to_string(),
-            source: std::io::Error::other(other.to_string()),
-        },
+        }
     })?;
     Ok(path)
 }

@@ -105,7 +105,7 @@ pub fn is_built_in(name: &str) -> bool {
 ///
 /// # Examples
 /// ```
-/// use cas_experiment::domain::{self, RegisterError};
+/// use cas_bundle::domain::{self, RegisterError};
 ///
 /// // A built-in name is refused, naming it.
 /// let mut generic = domain::kind("generic").unwrap();

@@ -14,7 +14,7 @@ use crate::domain::TaskSpec;
 /// and the runner lists them before the first one starts.
 pub const MAX_TRIALS: u32 = 100_000;
 /// At most this many episodes per trial: a trial keeps one level-optimality verdict per CAS
-/// state and episode until it ends (see [`crate::limits::memory_estimate`]).
+/// state and episode until it ends (see `cas_experiment::limits::memory_estimate`).
 pub const MAX_EPISODES: u32 = 1_000_000;
 /// At most this many steps per episode: an episode's log keeps every step.
 pub const MAX_STEPS: u32 = 1_000_000;

@@ -1,7 +1,6 @@
 //! The parts of an experiment spec: sweep settings, the exploration rule, χ's basis, the
 //! solver, the `--quick` budget and the paper reference.
 
-use cas_report::PaperReference;
 use cas_solver::{Method, SolverConfig};
 use serde::{Deserialize, Serialize};
 
@@ -202,18 +201,4 @@ pub enum PaperSpec {
     AvPassing,
     /// No published numbers.
     None,
-}
-
-impl PaperSpec {
-    /// The reference values, titled with `experiment`.
-    pub fn reference(self, experiment: &str) -> PaperReference {
-        let mut r = match self {
-            PaperSpec::CampusSingle => PaperReference::campus_single(),
-            PaperSpec::CampusRandom => PaperReference::campus_random(),
-            PaperSpec::AvPassing => PaperReference::av_passing(),
-            PaperSpec::None => PaperReference::none(experiment),
-        };
-        r.experiment = experiment.to_string();
-        r
-    }
 }

@@ -4,9 +4,9 @@
 use std::fs;
 use std::path::Path;
 
-use cas_experiment::DomainBundle;
-use cas_experiment::bundle::DOMAIN_FILES;
-use cas_experiment::domain::{AvPassing, Campus};
+use cas_bundle::DomainBundle;
+use cas_bundle::bundle::DOMAIN_FILES;
+use cas_bundle::domain::{AvPassing, Campus};
 use cas_feedback::HumanTransition;
 
 use crate::root;
