@@ -1,6 +1,8 @@
 //! Integration tests of cas-bundle: the loader's problems, each with its file and line
-//! (`loader`).
+//! (`loader`), and the contract of docs/domain-files.md checked on every bundled domain
+//! directory as the real loaders read it (`contracts`).
 
+mod contracts;
 mod loader;
 
 use std::path::{Path, PathBuf};
