@@ -1,7 +1,7 @@
 //! The composer end to end: RON files → κ₀, λ̂, ρ, τ, human → `Cas` → `cas-solver`.
 
 use cas_autonomy::{AutonomyProfile, KappaRules, Level, LevelsConfig};
-use cas_compose::{Cas, CasConfig, CasParts};
+use cas_compose::{Cas, CasConfig};
 use cas_domain::{DomainBuilder, DomainModel, FeatureSchema, SourceFile, StateId};
 use cas_feedback::{FeedbackConfig, FeedbackProfile, Human, HumanTruth};
 use cas_solver::{SolverConfig, SparseSsp, WarmStart, solve, solve_warm};
@@ -129,17 +129,15 @@ fn world() -> World {
 
 impl World {
     fn cas<'a>(&'a self, kappa: &'a AutonomyProfile, lambda: &'a FeedbackProfile) -> Cas<'a> {
-        Cas::new(CasParts {
+        let world = cas_compose::World {
             domain: &self.dm,
             levels: &self.levels.levels,
-            kappa,
             autonomy_cost: &self.levels.autonomy_cost,
-            feedback: lambda,
             human_cost: &self.feedback.human_cost,
             human_transition: &self.feedback.human_transition,
-            config: &self.config,
-        })
-        .unwrap()
+            cas_config: &self.config,
+        };
+        Cas::new(world, kappa, lambda).unwrap()
     }
 
     fn state(&self, name: &str, level: &str) -> StateId {

@@ -21,7 +21,7 @@ fn main() {
     let campus = BundledCampus::load();
     let kappa = campus.kappa();
     let lambda = campus.uniform_lambda(0.5);
-    let cas = Cas::new(campus.parts(&kappa, &lambda)).unwrap();
+    let cas = Cas::new(campus.world(), &kappa, &lambda).unwrap();
     let model = SparseSsp::compile(&cas).unwrap();
     let s0 = model.initial_state();
     let exact = solve(

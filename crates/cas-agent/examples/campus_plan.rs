@@ -23,8 +23,8 @@ fn main() {
     let kappa = campus.kappa();
     let (lambda_a, lambda_b) = (campus.uniform_lambda(0.5), campus.uniform_lambda(0.6));
     let cas = [
-        Cas::new(campus.parts(&kappa, &lambda_a)).unwrap(),
-        Cas::new(campus.parts(&kappa, &lambda_b)).unwrap(),
+        Cas::new(campus.world(), &kappa, &lambda_a).unwrap(),
+        Cas::new(campus.world(), &kappa, &lambda_b).unwrap(),
     ];
     let solver = SolverConfig::new(method, precision);
     let mut model = SparseSsp::compile(&cas[0]).unwrap();

@@ -75,8 +75,8 @@ fn main() {
         // One plan in isolation: compile, refill with a new λ, cold and warm solves.
         let kappa = campus.kappa();
         let (lambda_a, lambda_b) = (campus.uniform_lambda(0.5), campus.uniform_lambda(0.6));
-        let cas_a = Cas::new(campus.parts(&kappa, &lambda_a)).unwrap();
-        let cas_b = Cas::new(campus.parts(&kappa, &lambda_b)).unwrap();
+        let cas_a = Cas::new(campus.world(), &kappa, &lambda_a).unwrap();
+        let cas_b = Cas::new(campus.world(), &kappa, &lambda_b).unwrap();
         let reps = 20;
         let t = Instant::now();
         let mut model = SparseSsp::compile(&cas_a).unwrap();

@@ -1,36 +1,18 @@
 //! What the agent works in ([`World`]) and how it learns ([`AgentConfig`], [`Exploration`]).
 
-use cas_autonomy::{AutonomyCost, Levels};
-use cas_compose::CasConfig;
+use cas_autonomy::Levels;
 use cas_domain::DomainModel;
-use cas_feedback::{HumanCost, HumanTransition};
 use cas_solver::SolverConfig;
 
 use crate::AgentError;
 
 /// Everything about one episode that the agent does not learn: the task's domain model, ℒ, μ,
-/// ρ, τ and `cas.ron`.
+/// ρ, τ and `cas.ron` (cas-compose's [`cas_compose::World`], the same bag a [`cas_compose::Cas`]
+/// is composed in).
 ///
 /// The agent's own knowledge (κ, λ̂) lives in the [`crate::Agent`]; the human's truth lives in
 /// the [`cas_feedback::Human`] passed to [`crate::Agent::run_episode`].
-#[derive(Clone, Copy)]
-pub struct World<'a> {
-    /// This episode's task: the domain model with its start and goal
-    /// ([`DomainModel::with_task`] for random tasks). Its (s, a) layout must be the one κ and the
-    /// estimator were made for.
-    pub domain: &'a DomainModel,
-    /// ℒ.
-    pub levels: &'a Levels,
-    /// μ.
-    pub autonomy_cost: &'a dyn AutonomyCost,
-    /// ρ.
-    pub human_cost: &'a HumanCost,
-    /// τ.
-    pub human_transition: &'a HumanTransition,
-    /// g's weights, the override semantics (Eq. 1 or the authors' stop-in-place) and the start
-    /// level of s̄₀.
-    pub cas_config: &'a CasConfig,
-}
+pub use cas_compose::World;
 
 /// How the agent explores levels of autonomy.
 #[derive(Clone, Debug, PartialEq)]

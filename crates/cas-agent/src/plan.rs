@@ -125,26 +125,26 @@ struct WorldKey {
 
 impl WorldKey {
     fn of(cas: &Cas<'_>) -> Option<WorldKey> {
-        let p = cas.parts();
+        let p = cas.world();
         Some(WorldKey {
             autonomy_cost: p.autonomy_cost.fingerprint()?,
             domain: p.domain.clone(),
             levels: p.levels.clone(),
             human_cost: p.human_cost.clone(),
             human_transition: p.human_transition.clone(),
-            config: *p.config,
+            config: *p.cas_config,
         })
     }
 
     /// The domain states where `cas`'s domain differs from this one's (goals, rows' costs
     /// and successors); `None` if anything else differs, or the row layouts do.
     fn changes(&self, cas: &Cas<'_>) -> Option<Vec<StateId>> {
-        let p = cas.parts();
+        let p = cas.world();
         let same = p.autonomy_cost.fingerprint().as_deref() == Some(self.autonomy_cost.as_str())
             && *p.levels == self.levels
             && *p.human_cost == self.human_cost
             && *p.human_transition == self.human_transition
-            && *p.config == self.config;
+            && *p.cas_config == self.config;
         if same {
             dynamics_changes(&self.domain, p.domain)
         } else {
@@ -185,8 +185,8 @@ fn cas_states_of(
     domain: Vec<StateId>,
     rows: impl IntoIterator<Item = usize>,
 ) -> Vec<StateId> {
-    let p = cas.parts();
-    let index = p.kappa.row_index();
+    let p = cas.world();
+    let index = cas.kappa().row_index();
     let mut domain = domain;
     domain.extend(rows.into_iter().map(|r| index.row_state(r)));
     domain.sort_unstable();
@@ -284,7 +284,7 @@ pub(crate) struct Planner {
 }
 
 fn goal_mask(cas: &Cas<'_>) -> Vec<bool> {
-    let dm = cas.parts().domain;
+    let dm = cas.world().domain;
     (0..dm.n_states())
         .map(|i| dm.is_goal(StateId::new(i)))
         .collect()
@@ -318,9 +318,9 @@ impl Planner {
                 self.compiled = Some(Compiled {
                     model,
                     cache: SolveCache::new(),
-                    kappa: cas.parts().kappa.clone(),
+                    kappa: cas.kappa().clone(),
                     goals: goals.clone(),
-                    feedback: cas.parts().feedback.clone(),
+                    feedback: cas.feedback().clone(),
                     world: WorldKey::of(cas),
                 });
                 Compilation::Compiled
@@ -421,9 +421,8 @@ impl Compiled {
     /// domain's goals and rows differs, or λ̂ has another layout.
     fn changes(&self, cas: &Cas<'_>) -> Option<Changes> {
         let domain = self.world.as_ref()?.changes(cas)?;
-        let p = cas.parts();
-        let lambda = self.feedback.changed_rows(p.feedback)?;
-        let kappa = kappa_changes(&self.kappa, p.kappa);
+        let lambda = self.feedback.changed_rows(cas.feedback())?;
+        let kappa = kappa_changes(&self.kappa, cas.kappa());
         Some(Changes {
             kappa: !kappa.is_empty(),
             domain: !domain.is_empty(),
@@ -436,7 +435,7 @@ impl Compiled {
     /// same), or refilling every row when the goals and κ are the same but the rest of the
     /// world cannot be compared. `None`: compile.
     fn reuse(&mut self, cas: &Cas<'_>, goals: &[bool]) -> Option<Compilation> {
-        let p = cas.parts();
+        let p = cas.world();
         let how = match self.changes(cas) {
             Some(c) if !c.kappa && !c.domain => {
                 self.model.refill_states(cas, &c.states).ok()?;
@@ -446,7 +445,7 @@ impl Compiled {
                 self.model = self.model.updated(cas, &c.states).ok()?;
                 self.cache = SolveCache::new();
                 if c.kappa {
-                    self.kappa = p.kappa.clone();
+                    self.kappa = cas.kappa().clone();
                 }
                 if let Some(world) = self.world.as_mut()
                     && c.domain
@@ -455,7 +454,7 @@ impl Compiled {
                 }
                 Compilation::Updated
             }
-            None if self.kappa == *p.kappa && self.goals == goals => {
+            None if self.kappa == *cas.kappa() && self.goals == goals => {
                 self.model.refill(cas).ok()?;
                 self.world = WorldKey::of(cas);
                 Compilation::Refilled
@@ -465,8 +464,8 @@ impl Compiled {
         if self.goals != goals {
             self.goals = goals.to_vec();
         }
-        if self.feedback != *p.feedback {
-            self.feedback = p.feedback.clone();
+        if self.feedback != *cas.feedback() {
+            self.feedback = cas.feedback().clone();
         }
         Some(how)
     }

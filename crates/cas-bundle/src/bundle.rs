@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use cas_autonomy::{AutonomyProfile, KappaRules, Levels, LevelsConfig};
-use cas_compose::CasConfig;
+use cas_compose::{CasConfig, World};
 use cas_domain::{DomainModel, FileError, SourceFile};
 use cas_feedback::{FeedbackConfig, FeedbackEstimator, HumanTruth};
 use serde::Deserialize;
@@ -329,35 +329,16 @@ impl DomainBundle {
     }
 
     /// The world an agent acts in for the task model `dm` (the base model or a task's): `dm`
-    /// with this directory's levels, μ, ρ, τ and CAS weights.
-    pub fn world<'a>(&'a self, dm: &'a DomainModel) -> cas_agent::World<'a> {
-        cas_agent::World {
+    /// with this directory's levels, μ, ρ, τ and CAS weights. With a κ and a λ it composes the
+    /// CAS of `dm`: `Cas::new(bundle.world(dm), kappa, lambda)`.
+    pub fn world<'a>(&'a self, dm: &'a DomainModel) -> World<'a> {
+        World {
             domain: dm,
             levels: self.levels(),
             autonomy_cost: &self.levels.autonomy_cost,
             human_cost: &self.feedback.human_cost,
             human_transition: &self.feedback.human_transition,
             cas_config: &self.cas,
-        }
-    }
-
-    /// The parts of the CAS of `dm` under `kappa` and `feedback`, everything else from this
-    /// directory.
-    pub fn cas_parts<'a>(
-        &'a self,
-        dm: &'a DomainModel,
-        kappa: &'a AutonomyProfile,
-        feedback: &'a cas_feedback::FeedbackProfile,
-    ) -> cas_compose::CasParts<'a> {
-        cas_compose::CasParts {
-            domain: dm,
-            levels: self.levels(),
-            kappa,
-            autonomy_cost: &self.levels.autonomy_cost,
-            feedback,
-            human_cost: &self.feedback.human_cost,
-            human_transition: &self.feedback.human_transition,
-            config: &self.cas,
         }
     }
 

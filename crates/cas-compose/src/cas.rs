@@ -18,25 +18,27 @@ pub use error::ComposeError;
 pub use index::CasIndex;
 pub use render::CasSizes;
 
-/// Everything a CAS is composed from (the paper's DM, AM and HM, plus `cas.ron`).
+/// Everything about a CAS that the agent does not learn: the task's domain model, ℒ, μ, ρ, τ
+/// and `cas.ron`. A [`Cas`] is composed from a world and the two parts the agent learns,
+/// κ and λ ([`Cas::new`]); the agent keeps those itself and works in the world
+/// (`cas_agent::World` is this type).
 #[derive(Clone, Copy)]
-pub struct CasParts<'a> {
-    /// DM ⟨S, A, T, C, s₀, G⟩.
+pub struct World<'a> {
+    /// DM ⟨S, A, T, C, s₀, G⟩: this episode's task, the domain model with its start and goal
+    /// ([`DomainModel::with_task`] for random tasks). Its (s, a) layout must be the one κ and
+    /// λ were made for.
     pub domain: &'a DomainModel,
     /// ℒ.
     pub levels: &'a Levels,
-    /// κ.
-    pub kappa: &'a AutonomyProfile,
     /// μ.
     pub autonomy_cost: &'a dyn AutonomyCost,
-    /// λ.
-    pub feedback: &'a FeedbackProfile,
     /// ρ.
     pub human_cost: &'a HumanCost,
     /// τ.
     pub human_transition: &'a HumanTransition,
-    /// g's weights, the override semantics, the start level.
-    pub config: &'a CasConfig,
+    /// g's weights, the override semantics (Eq. 1 or the authors' stop-in-place) and the start
+    /// level of s̄₀.
+    pub cas_config: &'a CasConfig,
 }
 
 /// A competence-aware system: an SSP over S̄ = S × ℒ with actions Ā = A × ℒ.
@@ -75,35 +77,41 @@ pub struct CasParts<'a> {
 /// action set and needs a recompile.
 #[derive(Clone, Copy)]
 pub struct Cas<'a> {
-    parts: CasParts<'a>,
+    world: World<'a>,
+    kappa: &'a AutonomyProfile,
+    feedback: &'a FeedbackProfile,
     index: CasIndex,
 }
 
 impl fmt::Debug for Cas<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Cas")
-            .field("domain", &self.parts.domain.name())
-            .field("levels", &self.parts.levels.names())
-            .field("config", self.parts.config)
+            .field("domain", &self.world.domain.name())
+            .field("levels", &self.world.levels.names())
+            .field("config", self.world.cas_config)
             .finish_non_exhaustive()
     }
 }
 
-fn check_feedback(parts: &CasParts<'_>, feedback: &FeedbackProfile) -> Result<(), ComposeError> {
-    let levels = parts.levels;
+fn check_feedback(
+    world: &World<'_>,
+    kappa: &AutonomyProfile,
+    feedback: &FeedbackProfile,
+) -> Result<(), ComposeError> {
+    let levels = world.levels;
     let same_modes = feedback.n_levels() == levels.len()
         && levels
             .iter()
             .all(|l| feedback.modes()[l.index()] == levels.mode(l));
-    if same_modes && feedback.row_index() == parts.kappa.row_index() {
+    if same_modes && feedback.row_index() == kappa.row_index() {
         Ok(())
     } else {
         Err(ComposeError::FeedbackMismatch)
     }
 }
 
-fn check_kappa(parts: &CasParts<'_>, kappa: &AutonomyProfile) -> Result<(), ComposeError> {
-    if kappa.n_levels() == parts.levels.len() && kappa.row_index().matches(parts.domain) {
+fn check_kappa(world: &World<'_>, kappa: &AutonomyProfile) -> Result<(), ComposeError> {
+    if kappa.n_levels() == world.levels.len() && kappa.row_index().matches(world.domain) {
         Ok(())
     } else {
         Err(ComposeError::KappaMismatch)
@@ -111,25 +119,29 @@ fn check_kappa(parts: &CasParts<'_>, kappa: &AutonomyProfile) -> Result<(), Comp
 }
 
 impl<'a> Cas<'a> {
-    /// Composes a CAS.
+    /// Composes a CAS from the `world` and the learned parts, κ (`kappa`) and λ (`feedback`).
     ///
     /// # Errors
     /// κ, λ, ρ or an explicit τ made for another domain or level set, a start level outside
     /// ℒ, a negative or non-finite weight, or a model too large for 32-bit ids.
-    pub fn new(parts: CasParts<'a>) -> Result<Cas<'a>, ComposeError> {
-        let n_levels = parts.levels.len();
-        check_kappa(&parts, parts.kappa)?;
-        check_feedback(&parts, parts.feedback)?;
-        if parts.human_cost.costs().len() != n_levels {
+    pub fn new(
+        world: World<'a>,
+        kappa: &'a AutonomyProfile,
+        feedback: &'a FeedbackProfile,
+    ) -> Result<Cas<'a>, ComposeError> {
+        let n_levels = world.levels.len();
+        check_kappa(&world, kappa)?;
+        check_feedback(&world, kappa, feedback)?;
+        if world.human_cost.costs().len() != n_levels {
             return Err(ComposeError::HumanCostMismatch {
                 expected: n_levels,
-                got: parts.human_cost.costs().len(),
+                got: world.human_cost.costs().len(),
             });
         }
-        if !parts.human_transition.fits(parts.domain) {
+        if !world.human_transition.fits(world.domain) {
             return Err(ComposeError::TransitionMismatch);
         }
-        let cfg = parts.config;
+        let cfg = world.cas_config;
         if cfg.start_level.index() >= n_levels {
             return Err(ComposeError::StartLevel {
                 level: cfg.start_level,
@@ -145,16 +157,18 @@ impl<'a> Cas<'a> {
                 return Err(ComposeError::Weight { name, value });
             }
         }
-        let largest = parts
+        let largest = world
             .domain
             .n_states()
-            .max(parts.domain.n_actions())
+            .max(world.domain.n_actions())
             .saturating_mul(n_levels);
         if largest > u32::MAX as usize {
             return Err(ComposeError::TooLarge(largest));
         }
         Ok(Cas {
-            parts,
+            world,
+            kappa,
+            feedback,
             index: CasIndex::new(n_levels),
         })
     }
@@ -165,9 +179,9 @@ impl<'a> Cas<'a> {
     /// [`ComposeError::FeedbackMismatch`] if `feedback` was made for another domain or level
     /// set.
     pub fn with_feedback(&self, feedback: &'a FeedbackProfile) -> Result<Cas<'a>, ComposeError> {
-        check_feedback(&self.parts, feedback)?;
+        check_feedback(&self.world, self.kappa, feedback)?;
         let mut next = *self;
-        next.parts.feedback = feedback;
+        next.feedback = feedback;
         Ok(next)
     }
 
@@ -176,15 +190,25 @@ impl<'a> Cas<'a> {
     /// # Errors
     /// [`ComposeError::KappaMismatch`] if `kappa` was made for another domain or level set.
     pub fn with_kappa(&self, kappa: &'a AutonomyProfile) -> Result<Cas<'a>, ComposeError> {
-        check_kappa(&self.parts, kappa)?;
+        check_kappa(&self.world, kappa)?;
         let mut next = *self;
-        next.parts.kappa = kappa;
+        next.kappa = kappa;
         Ok(next)
     }
 
-    /// The parts this CAS was composed from.
-    pub fn parts(&self) -> &CasParts<'a> {
-        &self.parts
+    /// The world this CAS was composed in (everything but κ and λ).
+    pub fn world(&self) -> &World<'a> {
+        &self.world
+    }
+
+    /// κ, the autonomy profile this CAS was composed with.
+    pub fn kappa(&self) -> &'a AutonomyProfile {
+        self.kappa
+    }
+
+    /// λ, the feedback profile this CAS was composed with.
+    pub fn feedback(&self) -> &'a FeedbackProfile {
+        self.feedback
     }
 
     /// The S̄ and Ā encoding.
@@ -196,38 +220,35 @@ impl<'a> Cas<'a> {
     pub fn allows(&self, s: StateId, a: ActionId) -> bool {
         let (s, _) = self.index.split_state(s);
         let (a, l) = self.index.split_action(a);
-        self.parts
-            .kappa
-            .get(s, a)
-            .is_some_and(|set| set.contains(l))
+        self.kappa.get(s, a).is_some_and(|set| set.contains(l))
     }
 }
 
 impl Ssp for Cas<'_> {
     fn n_states(&self) -> usize {
-        self.parts.domain.n_states() * self.index.n_levels
+        self.world.domain.n_states() * self.index.n_levels
     }
 
     fn initial_state(&self) -> StateId {
         self.index.state(
-            self.parts.domain.initial_state(),
-            self.parts.config.start_level,
+            self.world.domain.initial_state(),
+            self.world.cas_config.start_level,
         )
     }
 
     fn is_goal(&self, s: StateId) -> bool {
-        self.parts.domain.is_goal(self.index.split_state(s).0)
+        self.world.domain.is_goal(self.index.split_state(s).0)
     }
 
     fn actions(&self, s: StateId, acc: &mut Vec<ActionId>) {
         let (ds, _) = self.index.split_state(s);
-        let dm = self.parts.domain;
+        let dm = self.world.domain;
         if dm.is_goal(ds) {
             return;
         }
         for r in dm.rows(ds) {
             let a = dm.row_action(r);
-            for l in self.parts.kappa.allowed_row(r).iter() {
+            for l in self.kappa.allowed_row(r).iter() {
                 acc.push(self.index.action(a, l));
             }
         }
@@ -236,8 +257,8 @@ impl Ssp for Cas<'_> {
     fn successors(&self, s: StateId, a: ActionId, acc: &mut Vec<Successor>) {
         let (ds, _) = self.index.split_state(s);
         let (da, l) = self.index.split_action(a);
-        if let Some(r) = self.parts.domain.row_of(ds, da) {
-            if self.parts.domain.is_goal(ds) {
+        if let Some(r) = self.world.domain.row_of(ds, da) {
+            if self.world.domain.is_goal(ds) {
                 acc.push(Successor::new(s, 1.0));
             } else {
                 self.outcomes(ds, r, l, acc);
@@ -248,8 +269,8 @@ impl Ssp for Cas<'_> {
     fn cost(&self, s: StateId, a: ActionId) -> f64 {
         let (ds, previous) = self.index.split_state(s);
         let (da, l) = self.index.split_action(a);
-        match self.parts.domain.row_of(ds, da) {
-            Some(_) if self.parts.domain.is_goal(ds) => 0.0,
+        match self.world.domain.row_of(ds, da) {
+            Some(_) if self.world.domain.is_goal(ds) => 0.0,
             Some(r) => self.cost_of(ds, previous, r, da, l),
             None => f64::NAN,
         }

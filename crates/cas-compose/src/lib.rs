@@ -15,5 +15,5 @@
 mod cas;
 mod config;
 
-pub use cas::{Cas, CasIndex, CasParts, CasSizes, ComposeError};
+pub use cas::{Cas, CasIndex, CasSizes, ComposeError, World};
 pub use config::{CasConfig, CostWeights, OverrideEffect};

@@ -78,8 +78,8 @@ fn main() -> anyhow::Result<()> {
     })?;
     let lambda_h = bundle.truth.profile(dm, levels)?;
     let kappa_h = bundle.truth.kappa_profile(dm, levels)?;
-    let agent_cas = Cas::new(bundle.cas_parts(dm, agent.kappa(), &lambda))?;
-    let truth_cas = Cas::new(bundle.cas_parts(dm, &kappa_h, &lambda_h))?;
+    let agent_cas = Cas::new(bundle.world(dm), agent.kappa(), &lambda)?;
+    let truth_cas = Cas::new(bundle.world(dm), &kappa_h, &lambda_h)?;
     let n_levels = levels.len();
     let (mut n, mut bad) = (0, 0);
     // The states whose χ holds the top level, and how many of them the plan acts at it in.

@@ -34,7 +34,7 @@ fn main() -> anyhow::Result<()> {
     // Two λ that differ everywhere, so refill and the warm solve see a real change.
     let lambda_a = FeedbackProfile::uniform(dm, l);
     let lambda_b = FeedbackProfile::from_fn(dm, l, |_, _, _| 0.6)?;
-    let parts = |feedback| bundle.cas_parts(dm, &kappa, feedback);
+    let world = bundle.world(dm);
     let solver = SolverConfig::new(Method::IntervalIteration, 1e-6);
 
     let (mut compose, mut compile, mut refill, mut cold, mut warm) =
@@ -43,9 +43,9 @@ fn main() -> anyhow::Result<()> {
     let mut model = None;
     for _ in 0..reps {
         let t = Instant::now();
-        let cas_a = Cas::new(parts(&lambda_a))?;
+        let cas_a = Cas::new(world, &kappa, &lambda_a)?;
         compose.push(t.elapsed().as_secs_f64());
-        let cas_b = Cas::new(parts(&lambda_b))?;
+        let cas_b = Cas::new(world, &kappa, &lambda_b)?;
         let t = Instant::now();
         let mut m = SparseSsp::compile(&cas_a)?;
         compile.push(t.elapsed().as_secs_f64());

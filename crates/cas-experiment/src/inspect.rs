@@ -70,11 +70,11 @@ fn profiles(bundle: &DomainBundle, lambda: Lambda) -> Result<Profiles, ComposeSo
 }
 
 fn compose<'a>(bundle: &'a DomainBundle, p: &'a Profiles) -> Result<Cas<'a>, ComposeSolveError> {
-    Ok(Cas::new(bundle.cas_parts(
-        bundle.base_model(),
+    Ok(Cas::new(
+        bundle.world(bundle.base_model()),
         &p.kappa,
         &p.feedback,
-    ))?)
+    )?)
 }
 
 /// What `cas inspect` prints.

@@ -573,7 +573,7 @@ impl<'d> CasBuilder<'d> {
                 start_level,
             },
         };
-        Cas::new(built.parts())?;
+        Cas::new(built.world(), &built.kappa, &built.feedback)?;
         Ok(built)
     }
 }

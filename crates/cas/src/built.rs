@@ -4,7 +4,7 @@ use std::fmt;
 
 use cas_agent::{Agent, AgentConfig, Plan, World};
 use cas_autonomy::{AutonomyCost, AutonomyProfile, Levels};
-use cas_compose::{Cas, CasConfig, CasParts};
+use cas_compose::{Cas, CasConfig};
 use cas_domain::{ActionId, DomainModel};
 use cas_feedback::{
     CountsEstimator, FeedbackEstimator, FeedbackProfile, HumanCost, HumanTransition,
@@ -59,33 +59,6 @@ impl fmt::Debug for BuiltCas<'_> {
 }
 
 impl<'d> BuiltCas<'d> {
-    /// The parts, borrowed as [`Cas::new`] takes them.
-    ///
-    /// ```
-    /// # use cas::prelude::*;
-    /// # let schema = FeatureSchema::new([("kind", ["floor"])]).unwrap();
-    /// # let mut b = DomainBuilder::new("line", ["go"], schema);
-    /// # let a = b.add_state("a", [("kind", "floor")]).unwrap();
-    /// # let z = b.add_state("z", [("kind", "floor")]).unwrap();
-    /// # b.add_action(a, "go", 1.0, [(z, 1.0)]).unwrap();
-    /// # let dm = b.build(a, [z]).unwrap();
-    /// let built = CasBuilder::new(&dm).build().unwrap();
-    /// let cas = Cas::new(built.parts()).unwrap();
-    /// assert_eq!(cas.describe_state(cas.initial_state()), "(a,unsupervised)");
-    /// ```
-    pub fn parts(&self) -> CasParts<'_> {
-        CasParts {
-            domain: self.domain,
-            levels: &self.levels,
-            kappa: &self.kappa,
-            autonomy_cost: &*self.autonomy_cost,
-            feedback: &self.feedback,
-            human_cost: &self.human_cost,
-            human_transition: &self.human_transition,
-            config: &self.config,
-        }
-    }
-
     /// The composed CAS, an [`Ssp`](cas_domain::Ssp) over S̄ = S × ℒ.
     ///
     /// ```
@@ -101,11 +74,12 @@ impl<'d> BuiltCas<'d> {
     /// assert_eq!(model.n_states(), 8);
     /// ```
     pub fn cas(&self) -> Cas<'_> {
-        Cas::new(self.parts()).expect("the parts were checked by build, set_kappa, set_feedback")
+        Cas::new(self.world(), &self.kappa, &self.feedback)
+            .expect("the parts were checked by build, set_kappa, set_feedback")
     }
 
-    /// What the agent works in: the domain, ℒ, μ, ρ, τ and `cas.ron`'s settings (the agent
-    /// keeps κ and λ̂ itself).
+    /// What the agent works in, and what a [`Cas`] is composed in with κ and λ: the domain,
+    /// ℒ, μ, ρ, τ and `cas.ron`'s settings (the agent keeps κ and λ̂ itself).
     ///
     /// ```
     /// # use cas::prelude::*;
@@ -118,6 +92,9 @@ impl<'d> BuiltCas<'d> {
     /// let built = CasBuilder::new(&dm).build().unwrap();
     /// let world = built.world();
     /// assert_eq!(world.levels.len(), 4);
+    /// // The CAS of this world under the built κ and λ.
+    /// let cas = Cas::new(world, built.kappa(), built.feedback()).unwrap();
+    /// assert_eq!(cas.describe_state(cas.initial_state()), "(a,unsupervised)");
     /// ```
     pub fn world(&self) -> World<'_> {
         World {

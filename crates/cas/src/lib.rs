@@ -11,8 +11,8 @@
 //!
 //! # Design decisions
 //! - The façade adds no model of its own: a [`BuiltCas`] owns exactly the parts a
-//!   [`compose::CasParts`] borrows and hands them out as the layers' own types, so everything
-//!   below stays usable directly.
+//!   [`compose::Cas`] borrows (its [`compose::World`], κ and λ) and hands them out as the
+//!   layers' own types, so everything below stays usable directly.
 //! - Setters of [`CasBuilder`] only record; names are resolved and parts checked by
 //!   [`CasBuilder::build`], so setters come in any order and none can fail.
 //! - It depends on the agent and the layers below only, not on the experiment runner or the

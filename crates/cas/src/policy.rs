@@ -119,8 +119,8 @@ impl NamedPolicy {
         values: &[f64],
         precision_bound: f64,
     ) -> NamedPolicy {
-        let parts = cas.parts();
-        let (dm, levels) = (parts.domain, parts.levels);
+        let world = cas.world();
+        let (dm, levels) = (world.domain, world.levels);
         let index = cas.index();
         let reachable = reached(cas, policy);
         let entries = (0..cas.n_states())

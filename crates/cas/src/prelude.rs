@@ -20,7 +20,7 @@ pub use cas_agent::{Agent, AgentConfig, EpisodeLog, Exploration, GatedScope, Pla
 pub use cas_autonomy::{
     Adjacency, AutonomyCost, AutonomyProfile, Level, LevelSet, Levels, Mode, SwitchCost,
 };
-pub use cas_compose::{Cas, CasConfig, CasParts, CostWeights, OverrideEffect};
+pub use cas_compose::{Cas, CasConfig, CostWeights, OverrideEffect};
 pub use cas_domain::{
     ActionId, DomainBuilder, DomainModel, FeatureSchema, Ssp, StateId, Successor,
 };

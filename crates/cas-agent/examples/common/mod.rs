@@ -7,7 +7,7 @@
 use cas_agent::World;
 use cas_autonomy::{AutonomyProfile, KappaRules, LevelsConfig};
 use cas_campus::{Campus, bundled};
-use cas_compose::{CasConfig, CasParts};
+use cas_compose::CasConfig;
 use cas_domain::{DomainModel, SourceFile};
 use cas_feedback::{FeedbackConfig, FeedbackProfile, HumanTruth};
 use cas_solver::Method;
@@ -76,25 +76,7 @@ impl BundledCampus {
         FeedbackProfile::from_fn(&self.dm, &self.levels.levels, |_, _, _| p).unwrap()
     }
 
-    /// The CAS parts for `kappa` and `lambda`.
-    pub fn parts<'a>(
-        &'a self,
-        kappa: &'a AutonomyProfile,
-        lambda: &'a FeedbackProfile,
-    ) -> CasParts<'a> {
-        CasParts {
-            domain: &self.dm,
-            levels: &self.levels.levels,
-            kappa,
-            autonomy_cost: &self.levels.autonomy_cost,
-            feedback: lambda,
-            human_cost: &self.feedback.human_cost,
-            human_transition: &self.feedback.human_transition,
-            config: &self.cas_config,
-        }
-    }
-
-    /// The world the agent runs in.
+    /// The world the agent runs in (and a CAS is composed in, with κ and λ).
     pub fn world(&self) -> World<'_> {
         World {
             domain: &self.dm,

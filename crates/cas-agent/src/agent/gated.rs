@@ -167,11 +167,11 @@ impl Agent {
             l,
             allowed,
         } = at;
-        let levels = cas.parts().levels;
+        let levels = cas.world().levels;
         if !matches!(levels.mode(l), Mode::Verified | Mode::Supervised) {
             return false;
         }
-        let dm = cas.parts().domain;
+        let dm = cas.world().domain;
         let (s, _) = cas.index().split_state(s_bar);
         let values = &exec.values;
         let others = allowed
@@ -218,7 +218,7 @@ pub(super) fn gated_distribution(
     temperature: f64,
     excluded: LevelSet,
 ) -> (Vec<Level>, Vec<f64>) {
-    let candidates: Vec<Level> = neighbourhood(cas.parts().levels, planned)
+    let candidates: Vec<Level> = neighbourhood(cas.world().levels, planned)
         .into_iter()
         .filter(|&l| l == planned || !excluded.contains(l))
         .collect();

@@ -4,7 +4,7 @@
 use std::collections::BTreeSet;
 
 use cas_autonomy::{AutonomyProfile, Level, LevelSet, Mode};
-use cas_compose::{Cas, CasParts};
+use cas_compose::Cas;
 use cas_domain::StateId;
 use cas_feedback::FeedbackProfile;
 
@@ -80,17 +80,7 @@ pub(crate) fn compose<'a>(
     lambda: &'a FeedbackProfile,
     context: &str,
 ) -> Result<Cas<'a>, AgentError> {
-    Cas::new(CasParts {
-        domain: world.domain,
-        levels: world.levels,
-        kappa,
-        autonomy_cost: world.autonomy_cost,
-        feedback: lambda,
-        human_cost: world.human_cost,
-        human_transition: world.human_transition,
-        config: world.cas_config,
-    })
-    .map_err(|source| AgentError::Compose {
+    Cas::new(*world, kappa, lambda).map_err(|source| AgentError::Compose {
         context: context.to_string(),
         source,
     })

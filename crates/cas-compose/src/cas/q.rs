@@ -24,8 +24,8 @@ impl<'a> Cas<'a> {
         if l.index() >= self.index.n_levels {
             return None;
         }
-        let r = self.parts.domain.row_of(ds, a)?;
-        if self.parts.domain.is_goal(ds) {
+        let r = self.world.domain.row_of(ds, a)?;
+        if self.world.domain.is_goal(ds) {
             return Some(0.0);
         }
         let mut acc = Vec::new();
@@ -62,15 +62,15 @@ impl<'a> Cas<'a> {
         if l.index() >= self.index.n_levels {
             return None;
         }
-        let r = self.parts.domain.row_of(ds, a)?;
-        if self.parts.domain.is_goal(ds) {
+        let r = self.world.domain.row_of(ds, a)?;
+        if self.world.domain.is_goal(ds) {
             return Some(0.0);
         }
-        let lambda = SignalDist::of_mode(self.parts.levels.mode(l), proceed);
+        let lambda = SignalDist::of_mode(self.world.levels.mode(l), proceed);
         let mut acc = Vec::new();
         self.outcomes_with(ds, r, l, lambda, &mut acc);
         let future: f64 = acc.iter().map(|x| x.prob * values[x.state.index()]).sum();
-        let rho = self.parts.human_cost;
+        let rho = self.world.human_cost;
         let signals = if rho.has_signal_costs() {
             rho.expected_signal_cost(&lambda)
         } else {
@@ -84,7 +84,7 @@ impl<'a> Cas<'a> {
     /// # Panics
     /// As [`Cas::q_value`].
     pub fn q_values(&self, values: &[f64], s: StateId, a: ActionId) -> Option<Vec<f64>> {
-        self.parts
+        self.world
             .levels
             .iter()
             .map(|l| self.q_value(values, s, a, l))

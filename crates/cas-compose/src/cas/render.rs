@@ -25,8 +25,8 @@ impl<'a> Cas<'a> {
             }
         }
         CasSizes {
-            n_domain_states: self.parts.domain.n_states(),
-            n_domain_actions: self.parts.domain.n_actions(),
+            n_domain_states: self.world.domain.n_states(),
+            n_domain_actions: self.world.domain.n_actions(),
             n_levels: self.index.n_levels,
             n_states: self.n_states(),
             n_rows,
@@ -39,8 +39,8 @@ impl<'a> Cas<'a> {
         let (ds, l) = self.index.split_state(s);
         format!(
             "({},{})",
-            self.parts.domain.state_name(ds),
-            self.parts.levels.name(l)
+            self.world.domain.state_name(ds),
+            self.world.levels.name(l)
         )
     }
 
@@ -49,8 +49,8 @@ impl<'a> Cas<'a> {
         let (da, l) = self.index.split_action(a);
         format!(
             "{}@{}",
-            self.parts.domain.action_name(da),
-            self.parts.levels.name(l)
+            self.world.domain.action_name(da),
+            self.world.levels.name(l)
         )
     }
 

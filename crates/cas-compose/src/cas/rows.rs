@@ -11,7 +11,7 @@ use crate::OverrideEffect;
 impl<'a> Cas<'a> {
     /// Appends T̄((s, ·), (a, l), ·) for domain row `r` = (s, a).
     pub(super) fn outcomes(&self, s: StateId, r: usize, l: Level, acc: &mut Vec<Successor>) {
-        self.outcomes_with(s, r, l, self.parts.feedback.get_row(r, l), acc);
+        self.outcomes_with(s, r, l, self.feedback.get_row(r, l), acc);
     }
 
     /// [`Cas::outcomes`] with λ(· | s, a, l) = `lambda`.
@@ -23,20 +23,20 @@ impl<'a> Cas<'a> {
         lambda: SignalDist,
         acc: &mut Vec<Successor>,
     ) {
-        let dm = self.parts.domain;
+        let dm = self.world.domain;
         let start = acc.len();
         let scaled = |acc: &mut Vec<Successor>, w: f64, from: &[Successor]| {
             acc.extend(from.iter().map(|x| Successor::new(x.state, w * x.prob)));
         };
         let tau = |acc: &mut Vec<Successor>, w: f64| {
             let k = acc.len();
-            self.parts.human_transition.successors(dm, r, acc);
+            self.world.human_transition.successors(dm, r, acc);
             for x in &mut acc[k..] {
                 x.prob *= w;
             }
         };
         let t = dm.row_successors(r);
-        match self.parts.levels.mode(l) {
+        match self.world.levels.mode(l) {
             Mode::Manual => tau(acc, 1.0),
             Mode::Verified => {
                 let (yes, no) = (lambda.proceed(), 1.0 - lambda.proceed());
@@ -53,7 +53,7 @@ impl<'a> Cas<'a> {
                     scaled(acc, run, t);
                 }
                 if stop > 0.0 {
-                    match self.parts.config.override_effect {
+                    match self.world.cas_config.override_effect {
                         OverrideEffect::HumanTakesOver => tau(acc, stop),
                         OverrideEffect::StopInPlace => acc.push(Successor::new(s, stop)),
                     }
@@ -75,10 +75,10 @@ impl<'a> Cas<'a> {
         a: ActionId,
         l: Level,
     ) -> f64 {
-        let rho = self.parts.human_cost;
+        let rho = self.world.human_cost;
         // The λ lookup is skipped on the common path where no signal has a cost.
         let signals = if rho.has_signal_costs() {
-            rho.expected_signal_cost(&self.parts.feedback.get_row(r, l))
+            rho.expected_signal_cost(&self.feedback.get_row(r, l))
         } else {
             0.0
         };
@@ -96,10 +96,10 @@ impl<'a> Cas<'a> {
         l: Level,
         signals: f64,
     ) -> f64 {
-        let w = self.parts.config.weights;
-        w.domain * self.parts.domain.row_cost(r)
-            + w.autonomy * self.parts.autonomy_cost.cost(s, previous, a, l)
-            + w.human * (self.parts.human_cost.cost(l) + signals)
+        let w = self.world.cas_config.weights;
+        w.domain * self.world.domain.row_cost(r)
+            + w.autonomy * self.world.autonomy_cost.cost(s, previous, a, l)
+            + w.human * (self.world.human_cost.cost(l) + signals)
     }
 
     /// The cost of one executed step of (a, l) at s̄ when the human answered `signal`:
@@ -120,8 +120,8 @@ impl<'a> Cas<'a> {
         if l.index() >= self.index.n_levels {
             return None;
         }
-        let r = self.parts.domain.row_of(s, a)?;
-        let signals = signal.map_or(0.0, |x| self.parts.human_cost.signal_cost(x));
+        let r = self.world.domain.row_of(s, a)?;
+        let signals = signal.map_or(0.0, |x| self.world.human_cost.signal_cost(x));
         Some(self.cost_with_signal_part(s, previous, r, a, l, signals))
     }
 }

@@ -74,21 +74,19 @@ impl Fixture {
         }
     }
 
-    fn parts(&self) -> CasParts<'_> {
-        CasParts {
+    fn world(&self) -> World<'_> {
+        World {
             domain: &self.dm,
             levels: &self.levels,
-            kappa: &self.kappa,
             autonomy_cost: &self.mu,
-            feedback: &self.lambda,
             human_cost: &self.rho,
             human_transition: &self.tau,
-            config: &self.config,
+            cas_config: &self.config,
         }
     }
 
     fn cas(&self) -> Cas<'_> {
-        Cas::new(self.parts()).unwrap()
+        Cas::new(self.world(), &self.kappa, &self.lambda).unwrap()
     }
 }
 
@@ -311,17 +309,14 @@ fn recomposing_with_interior_feedback_keeps_the_pattern() {
 fn parts_that_do_not_fit_are_refused() {
     let f = Fixture::new(three_states());
     let other = Fixture::new(crate_doc_domain());
-    let e = |parts: CasParts<'_>| Cas::new(parts).unwrap_err().to_string();
-    let mut p = f.parts();
-    p.kappa = &other.kappa;
+    let e = |w: World<'_>, kappa, lambda| Cas::new(w, kappa, lambda).unwrap_err().to_string();
+    let (w, kappa, lambda) = (f.world(), &f.kappa, &f.lambda);
     assert_eq!(
-        e(p),
+        e(w, &other.kappa, lambda),
         "the autonomy profile κ was made for another domain or level set"
     );
-    let mut p = f.parts();
-    p.feedback = &other.lambda;
     assert_eq!(
-        e(p),
+        e(w, kappa, &other.lambda),
         "the feedback profile λ was made for another domain or level set"
     );
     let rho = HumanCost::new(
@@ -329,27 +324,33 @@ fn parts_that_do_not_fit_are_refused() {
         vec![1.0],
     )
     .unwrap();
-    let mut p = f.parts();
+    let mut p = f.world();
     p.human_cost = &rho;
-    assert_eq!(e(p), "the human cost ρ gives 1 costs for 4 levels");
+    assert_eq!(
+        e(p, kappa, lambda),
+        "the human cost ρ gives 1 costs for 4 levels"
+    );
     let tau = HumanTransition::explicit(&other.dm, |s, _| vec![(s, 1.0)]).unwrap();
-    let mut p = f.parts();
+    let mut p = f.world();
     p.human_transition = &tau;
     assert_eq!(
-        e(p),
+        e(p, kappa, lambda),
         "the human transition function τ was made for another domain"
     );
     let mut config = f.config;
     config.start_level = Level::new(4);
-    let mut p = f.parts();
-    p.config = &config;
-    assert_eq!(e(p), "start level 4 is not one of the 4 levels");
+    let mut p = f.world();
+    p.cas_config = &config;
+    assert_eq!(
+        e(p, kappa, lambda),
+        "start level 4 is not one of the 4 levels"
+    );
     let mut config = f.config;
     config.weights.autonomy = -1.0;
-    let mut p = f.parts();
-    p.config = &config;
+    let mut p = f.world();
+    p.cas_config = &config;
     assert_eq!(
-        e(p),
+        e(p, kappa, lambda),
         "weight `autonomy` must be finite and non-negative, got -1"
     );
 }
