@@ -3,7 +3,7 @@
 //! The owner of a domain directory: its six files loaded into every part of a CAS
 //! ([`bundle::DomainBundle`]), the kinds `domain.ron` may name ([`domain::kinds`]), the
 //! [`TaskDomain`] trait every consumer sees a domain through, experiment specifications
-//! ([`spec`]), `cas new` ([`scaffold`]) and did-you-mean for misspelt names ([`suggest`]).
+//! ([`spec`]), `cas new` ([`mod@scaffold`]) and did-you-mean for misspelt names ([`suggest`]).
 //!
 //! # Design decisions
 //! - This crate sits below the experiment runner and beside nothing that draws, plots or

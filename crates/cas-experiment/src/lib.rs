@@ -2,7 +2,7 @@
 //!
 //! The experiment layer of `cas`: the runner that repeats the learning loop over seeded,
 //! parallel trials and writes a run directory ([`mod@run`]), sweeps ([`sweep`]) and `cas
-//! inspect`/`solve` ([`inspect`]). Domain directories ([`bundle::DomainBundle`]), the kinds'
+//! inspect`/`solve` ([`mod@inspect`]). Domain directories ([`bundle::DomainBundle`]), the kinds'
 //! registry ([`domain`]) and experiment specifications ([`spec`]) are `cas-bundle`'s,
 //! re-exported here at the paths they have always had.
 //!
