@@ -26,19 +26,23 @@ const LAYERING: &[(&str, &[&str])] = &[
     // experiments or the command line, so that it stays light.
     ("cas", &["cas-ssp", "cas-solver", "cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-agent"]),
     // The CSV and plot layer: its feedback events are the model's signals (cas-feedback, a
-    // pure crate) plus the answers about κ.
-    ("cas-report", &["cas-feedback"]),
-    ("cas-experiment", &["cas-ssp", "cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-solver", "cas-campus", "cas-av", "cas-generic", "cas-agent", "cas-report"]),
-    // The operator's UI sits at the level of the experiments: it loads domains and specs
-    // through them and drives the agent.
-    ("cas-operator", &["cas-domain", "cas-autonomy", "cas-feedback", "cas-solver", "cas-agent", "cas-experiment"]),
+    // pure crate) plus the answers about κ; its atomic write is cas-domain's, the workspace's
+    // one.
+    ("cas-report", &["cas-domain", "cas-feedback"]),
+    // The domain directory's owner: the kinds' loaders, the agent's vocabulary for specs;
+    // nothing that runs, plots or writes run directories.
+    ("cas-bundle", &["cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-solver", "cas-campus", "cas-av", "cas-generic", "cas-agent"]),
+    ("cas-experiment", &["cas-ssp", "cas-domain", "cas-autonomy", "cas-feedback", "cas-compose", "cas-solver", "cas-agent", "cas-bundle", "cas-report"]),
+    // The operator's UI loads domains and specs through their owner (not the experiment
+    // runner) and drives the agent.
+    ("cas-operator", &["cas-domain", "cas-autonomy", "cas-feedback", "cas-solver", "cas-agent", "cas-bundle"]),
     ("cas-cli", &["*"]),
     // Automation: it builds and runs the `cas` binary and links none of the crates, so
     // `cargo xtask` compiles in seconds.
     ("xtask", &[]),
-    // The example downstream crate: its own kind against the public API of the domain and
-    // experiment layers, run through cas-cli's library (docs/own-kind.md).
-    ("cas-example-downstream", &["cas-domain", "cas-experiment", "cas-cli"]),
+    // The example downstream crate: its own kind against the public API of the domain layer
+    // and of the domain directory's owner, run through cas-cli's library (docs/own-kind.md).
+    ("cas-example-downstream", &["cas-domain", "cas-bundle", "cas-cli"]),
     // Tests only: every crate is a dev-dependency.
     ("cas-tests", &[]),
 ];

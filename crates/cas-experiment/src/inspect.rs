@@ -10,7 +10,7 @@ use cas_solver::{SolverConfig, SparseSsp, solve};
 use cas_ssp::Ssp;
 use serde::Serialize;
 
-use crate::bundle::DomainBundle;
+use cas_bundle::bundle::DomainBundle;
 
 /// Which λ (and κ) a one-off composition uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,11 +70,11 @@ fn profiles(bundle: &DomainBundle, lambda: Lambda) -> Result<Profiles, ComposeSo
 }
 
 fn compose<'a>(bundle: &'a DomainBundle, p: &'a Profiles) -> Result<Cas<'a>, ComposeSolveError> {
-    Ok(Cas::new(bundle.cas_parts(
-        bundle.base_model(),
+    Ok(Cas::new(
+        bundle.world(bundle.base_model()),
         &p.kappa,
         &p.feedback,
-    ))?)
+    )?)
 }
 
 /// What `cas inspect` prints.

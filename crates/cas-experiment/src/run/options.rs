@@ -11,7 +11,7 @@ use cas_agent::SolveTimes;
 use super::timings::SolveTimeStats;
 use crate::progress::ProgressMode;
 use crate::rundir::{Provenance, RunDirError};
-use crate::spec::{ExperimentSpec, SpecError};
+use cas_bundle::spec::{ExperimentSpec, SpecError};
 
 /// What a run executes in its directory.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
