@@ -59,13 +59,13 @@ fn the_toy_generic_domain_runs_through_cas_experiment() {
     );
 }
 
-#[test]
-fn a_simulated_toy_session_replays_to_the_same_trajectory_and_kappa() {
-    let tmp = tempfile::tempdir().unwrap();
-    let first = tmp.path().join("simulated");
+/// `cas operate SPEC --simulated` for 3 episodes, then `--replay` of its log: the replay uses
+/// every answer of the log and reaches the same episodes and κ.
+fn simulated_session_replays(spec: &str, tmp: &Path) {
+    let first = tmp.join("simulated");
     let printed = ok(&[
         "operate",
-        TOY_SPEC,
+        spec,
         "--simulated",
         "--episodes",
         "3",
@@ -75,10 +75,10 @@ fn a_simulated_toy_session_replays_to_the_same_trajectory_and_kappa() {
     let log = first.join("feedback.jsonl");
     let answers = fs::read_to_string(&log).unwrap().lines().count();
     assert!(answers > 0, "the toy's κ₀ makes the agent ask: {printed}");
-    let replayed = tmp.path().join("replay");
+    let replayed = tmp.join("replay");
     let printed = ok(&[
         "operate",
-        TOY_SPEC,
+        spec,
         "--episodes",
         "3",
         "--replay",
@@ -104,6 +104,41 @@ fn a_simulated_toy_session_replays_to_the_same_trajectory_and_kappa() {
 }
 
 #[test]
+fn a_simulated_toy_session_replays_to_the_same_trajectory_and_kappa() {
+    let tmp = tempfile::tempdir().unwrap();
+    simulated_session_replays(TOY_SPEC, tmp.path());
+}
+
+#[test]
+fn the_toy_written_as_a_storm_triple_runs_and_replays() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = "domains/examples/five-state-storm/experiment.ron";
+    let out = tmp.path().join("run");
+    run_quick(spec, &out);
+    // The run directory holds the model's files too, so it runs again from its config.ron
+    // alone, to the same trials.
+    for file in [
+        "five-state.tra",
+        "five-state.lab",
+        "five-state.trew",
+        "five-state.features",
+    ] {
+        assert!(out.join("inputs/domain").join(file).is_file(), "{file}");
+    }
+    let again = tmp.path().join("again");
+    run_quick(out.join("config.ron").to_str().unwrap(), &again);
+    for csv in ["episodes.csv", "level_optimality.csv", "feedback.csv"] {
+        let path = |run: &Path| run.join("trials/trial-000").join(csv);
+        assert_eq!(
+            fs::read(path(&out)).unwrap(),
+            fs::read(path(&again)).unwrap(),
+            "{csv}"
+        );
+    }
+    simulated_session_replays(spec, tmp.path());
+}
+
+#[test]
 fn a_directory_from_cas_new_runs_and_is_never_overwritten() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("courier");
@@ -119,6 +154,7 @@ fn a_directory_from_cas_new_runs_and_is_never_overwritten() {
     assert!(summary.starts_with("# courier: summary"), "{summary}");
     let inspected = ok(&["inspect", dir.to_str().unwrap()]);
     assert!(inspected.contains("generic"), "{inspected}");
+    simulated_session_replays(spec.to_str().unwrap(), tmp.path());
 
     let before = fs::read(dir.join("domain.ron")).unwrap();
     let e = fails(&["new", dir.to_str().unwrap(), "--from", "campus"]);

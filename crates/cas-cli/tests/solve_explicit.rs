@@ -137,19 +137,23 @@ fn checked_example_gives_ten_thirds_for_every_method() {
 }
 
 #[test]
-fn default_method_is_interval_iteration_and_policy_iteration_is_exact() {
+fn default_method_is_interval_iteration_and_policy_iteration_is_within_its_bound() {
     let f = Files::new(TRA, LAB, TREW);
     let v = json(&f.solve(&[]));
     assert_eq!(v["method"], "interval-iteration");
     let out = f.path("pi.values");
-    json(&f.solve(&[
+    let pi = json(&f.solve(&[
         "--method",
         "policy-iteration",
         "--values-out",
         out.to_str().unwrap(),
     ]));
+    // Exact to rounding with the `lu` feature (cas-solver's own tests check that), certified
+    // to the precision without it: the bound holds either way.
+    let bound = pi["precision_bound"].as_f64().unwrap();
+    assert!(bound <= 1e-6, "{pi}");
     let vals = read_values(&out);
-    assert!((vals[0] - 10.0 / 3.0).abs() < 1e-14 && (vals[1] - 4.0 / 3.0).abs() < 1e-14);
+    assert!((vals[0] - 10.0 / 3.0).abs() <= bound && (vals[1] - 4.0 / 3.0).abs() <= bound);
     assert_eq!(vals[2], 0.0);
 }
 

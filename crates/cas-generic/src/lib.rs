@@ -24,7 +24,7 @@
 //!   costs are part of the model (cas-explicit's cost 1 per choice without one would silently
 //!   make every domain a shortest-path problem).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 mod file;
 mod outline;
@@ -104,6 +104,8 @@ pub struct Generic {
     starts: Vec<StateId>,
     goals: Vec<StateId>,
     takeover: Option<Vec<TakeoverRule>>,
+    /// The files a `model` named, relative to the directory of `domain.ron`, as read.
+    model_files: Vec<(PathBuf, Vec<u8>)>,
 }
 
 impl Generic {
@@ -137,7 +139,30 @@ impl Generic {
         src: &SourceFile,
         read: ReadFile<'_>,
     ) -> Result<Generic, GenericError> {
-        validate::load(src, read).map_err(|problems| GenericError { problems })
+        // The model's files are kept as read, so that a run directory can hold the exact
+        // inputs it ran on (`model_files`).
+        let dir = Path::new(src.name())
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        let mut read_files = Vec::new();
+        let mut recording = |path: &Path| -> std::io::Result<Vec<u8>> {
+            let bytes = read(path)?;
+            let relative = path.strip_prefix(&dir).unwrap_or(path).to_path_buf();
+            read_files.push((relative, bytes.clone()));
+            Ok(bytes)
+        };
+        let mut generic =
+            validate::load(src, &mut recording).map_err(|problems| GenericError { problems })?;
+        generic.model_files = read_files;
+        Ok(generic)
+    }
+
+    /// The files `domain.ron`'s `model` named (the `.tra`, `.lab`, `.trew` and features
+    /// files), each as its path relative to the directory of `domain.ron` and its bytes as
+    /// read; empty for a model written inline.
+    pub fn model_files(&self) -> &[(PathBuf, Vec<u8>)] {
+        &self.model_files
     }
 
     /// The bundled toy five-state domain ([`bundled`]).

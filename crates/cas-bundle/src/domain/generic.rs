@@ -81,6 +81,10 @@ impl TaskDomain for Generic {
         KIND.tasks
     }
 
+    fn input_files(&self) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+        self.model_files().to_vec()
+    }
+
     fn check_task(&self, task: &TaskSpec) -> Result<(), String> {
         match task {
             TaskSpec::DomainTask => Ok(()),

@@ -204,6 +204,14 @@ pub trait TaskDomain: fmt::Debug + Send + Sync + Any {
         Vec::new()
     }
 
+    /// Files the domain was loaded from besides the six of its directory (a generic domain's
+    /// Storm/PRISM model files), each as its path relative to the directory and its bytes as
+    /// read, so that a run directory's `inputs/domain/` holds every file needed to run it
+    /// again. The default: none.
+    fn input_files(&self) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+        Vec::new()
+    }
+
     /// The domain as [`Any`], for callers that know its concrete type
     /// ([`crate::DomainBundle::domain_as`]).
     fn as_any(&self) -> &dyn Any;

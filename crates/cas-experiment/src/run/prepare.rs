@@ -193,6 +193,15 @@ pub(super) fn prepare_run(loaded: &LoadedSpec, options: &RunOptions) -> Result<P
         for (name, text) in &bundle.sources {
             rundir::copy_input(&inputs.join("domain"), name, text)?;
         }
+        // A generic domain's model files, at their paths relative to `domain.ron` (which
+        // stay inside the directory: the loader refuses any other).
+        for (relative, bytes) in bundle.domain.input_files() {
+            let path = inputs.join("domain").join(&relative);
+            if let Some(parent) = path.parent() {
+                fs::create_dir_all(parent).map_err(rundir::io(parent))?;
+            }
+            write_atomic(&path, &bytes)?;
+        }
         if let Some((_, text)) = &feedback_log {
             write_atomic(&run_dir.join(FEEDBACK_LOG_INPUT), text.as_bytes())?;
         }

@@ -81,6 +81,7 @@ pub(crate) fn load(src: &SourceFile, read: ReadFile<'_>) -> Result<Generic, Vec<
             starts,
             goals,
             takeover,
+            model_files: Vec::new(),
         });
     }
     if given.iter().all(|g| !g) {
@@ -156,6 +157,7 @@ pub(crate) fn load(src: &SourceFile, read: ReadFile<'_>) -> Result<Generic, Vec<
         starts: start_ids,
         goals: goal_ids,
         takeover,
+        model_files: Vec::new(),
     })
 }
 
