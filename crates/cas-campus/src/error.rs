@@ -42,7 +42,7 @@ pub enum CampusError {
 
 impl CampusError {
     /// The located problems, if this is [`CampusError::Invalid`]; otherwise empty.
-    pub fn file_errors(&self) -> &[FileError] {
+    pub fn problems(&self) -> &[FileError] {
         match self {
             CampusError::Invalid(errors) => errors,
             _ => &[],

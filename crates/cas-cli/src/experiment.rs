@@ -38,6 +38,10 @@ pub struct Args {
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
+    /// Print one JSON object when the run ends (its directory, summary, trials and solve
+    /// times; of a sweep, each variant's directory and the table) instead of the text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The exit code of an interrupted run (128 + SIGINT, as shells report Ctrl-C).
@@ -147,7 +151,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     if !loaded.spec.sweep.is_empty() {
         let variant = args.overrides.variant.as_deref();
-        return crate::pool::install(args.threads, || run_sweep(&loaded, &options, variant))?;
+        let json = args.json;
+        return crate::pool::install(args.threads, || run_sweep(&loaded, &options, variant, json))?;
     }
     if let Some(v) = &args.overrides.variant {
         anyhow::bail!(
@@ -157,6 +162,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let summary = crate::pool::install(args.threads, || cas_experiment::run(&loaded, &options))?
         .with_context(|| format!("experiment `{}` failed", loaded.spec.name))?;
+    if args.json {
+        let mode_name = match mode {
+            RunMode::Full => "full",
+            RunMode::OnlyTrial(_) => "only-trial",
+            RunMode::Resume => "resume",
+            RunMode::Plan => "plan",
+        };
+        let value = serde_json::json!({
+            "experiment": loaded.spec.name,
+            "run_dir": summary.run_dir,
+            "mode": mode_name,
+            "summary": (!matches!(mode, RunMode::OnlyTrial(_)))
+                .then(|| summary.run_dir.join(cas_report::SUMMARY_FILE)),
+            "trials_run": summary.trials_run,
+            "trials_skipped": summary.trials_skipped,
+            "wall_seconds": summary.wall_seconds,
+            "solve_ms": summary.solve_times,
+        });
+        println!("{}", serde_json::to_string_pretty(&value)?);
+        return Ok(());
+    }
     println!("run directory: {}", summary.run_dir.display());
     if let RunMode::OnlyTrial(k) = mode {
         println!("trial {k} done; `cas plot DIR` aggregates the finished trials");
@@ -185,14 +211,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs a parameter sweep (every variant, or one) and prints where each went.
+/// Runs a parameter sweep (every variant, or one) and prints where each went (as one JSON
+/// object with `json`).
 fn run_sweep(
     loaded: &LoadedSpec,
     options: &RunOptions,
     variant: Option<&str>,
+    json: bool,
 ) -> anyhow::Result<()> {
     let sweep = cas_experiment::run_sweep(loaded, options, variant)
         .with_context(|| format!("sweep `{}` failed", loaded.spec.name))?;
+    if json {
+        let variants: Vec<serde_json::Value> = sweep
+            .runs
+            .iter()
+            .map(|(name, run)| serde_json::json!({"name": name, "run_dir": run.run_dir}))
+            .collect();
+        let value = serde_json::json!({
+            "experiment": loaded.spec.name,
+            "sweep_dir": sweep.dir,
+            "variants": variants,
+            "table": (!sweep.table.is_empty()).then(|| sweep.dir.join("sweep.md")),
+        });
+        println!("{}", serde_json::to_string_pretty(&value)?);
+        return Ok(());
+    }
     println!("sweep directory: {}", sweep.dir.display());
     for (name, run) in &sweep.runs {
         println!("  {name}: {}", run.run_dir.display());

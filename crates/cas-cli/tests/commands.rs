@@ -207,6 +207,23 @@ fn experiment_runs_refuses_to_overwrite_and_aggregate_names_missing_trials() {
     ok(&forced);
     assert!(out.join("trials/trial-001/done.json").exists());
 
+    // --json: where the run went and what it ran, as one object, in place of the text.
+    let mut as_json = forced.clone();
+    as_json.push("--json");
+    let v: serde_json::Value = serde_json::from_str(&ok(&as_json)).unwrap();
+    assert_eq!(v["experiment"], "av-passing", "{v}");
+    assert_eq!(v["run_dir"], out_s, "{v}");
+    assert_eq!(v["mode"], "full", "{v}");
+    assert_eq!(
+        v["summary"],
+        out.join("summary.md").to_str().unwrap(),
+        "{v}"
+    );
+    assert_eq!(v["trials_run"], serde_json::json!([0, 1]), "{v}");
+    for kind in ["warm", "cold", "replan"] {
+        assert!(v["solve_ms"].get(kind).is_some(), "{v}");
+    }
+
     // compare: the run beside itself, named; as JSON; refused with a label per run missing.
     let cmp = tmp.path().join("cmp");
     let cmp_s = cmp.to_str().unwrap();

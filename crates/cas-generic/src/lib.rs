@@ -37,9 +37,10 @@ use cas_domain::{
 /// The kind `domain.ron` names for this loader: `kind: "generic"`.
 pub const KIND: &str = "generic";
 
-/// How far a transition's probabilities may stray from summing to 1 (the model check's
-/// tolerance).
-pub const SUM_TOLERANCE: f64 = 1e-9;
+/// How far a transition's probabilities may stray from summing to 1: the model check's
+/// tolerance, [`cas_domain::ROW_SUM_TOLERANCE`], so a file the loader accepts is never refused
+/// by the solver for its sums.
+pub const SUM_TOLERANCE: f64 = cas_domain::ROW_SUM_TOLERANCE;
 
 /// The toy five-state domain shipped in `domains/examples/five-state/`, compiled in.
 pub mod bundled {

@@ -7,7 +7,11 @@ use cas_ssp::ActionId;
 
 /// The solution algorithm. Every method returns values, Q-values, a policy and the bound it
 /// can prove on its error.
+///
+/// With the feature `serde` it (de)serialises as its variant name (`IntervalIteration`, …),
+/// as experiment specs write it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum Method {
     /// Interval iteration (sound value iteration): a lower sequence from a proven lower bound

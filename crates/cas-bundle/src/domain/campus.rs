@@ -22,7 +22,7 @@ pub(super) const KIND: DomainKind = DomainKind {
 fn load(src: &SourceFile) -> Result<Arc<dyn TaskDomain>, Vec<FileError>> {
     match Campus::from_sources(src) {
         Ok(c) => Ok(Arc::new(c)),
-        Err(e) => Err(unlocated(src, e.file_errors(), e.to_string())),
+        Err(e) => Err(unlocated(src, e.problems(), e.to_string())),
     }
 }
 

@@ -23,6 +23,6 @@ pub use self::experiment::{
 };
 pub use self::load::{LoadedSpec, SpecError, SpecOrigin, domain_of};
 pub use self::settings::{
-    CompetenceSpec, ExplorationSpec, GatedScopeSpec, MethodSpec, PaperSpec, QuickSpec, Setting,
-    SolverSpec, SweepVariant,
+    CompetenceSpec, ExplorationSpec, GatedScopeSpec, PaperSpec, QuickSpec, Setting, SolverSpec,
+    SweepVariant,
 };

@@ -145,38 +145,16 @@ pub enum CompetenceSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSpec {
-    /// The method.
-    pub method: MethodSpec,
+    /// The method (written as its variant name: `IntervalIteration`, …).
+    pub method: Method,
     /// The requested precision, > 0.
     pub precision: f64,
-}
-
-/// `cas_solver::Method`, as a RON enum.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[allow(missing_docs)]
-pub enum MethodSpec {
-    IntervalIteration,
-    ValueIteration,
-    GaussSeidel,
-    PolicyIteration,
-}
-
-impl MethodSpec {
-    /// The solver's method.
-    pub fn method(self) -> Method {
-        match self {
-            MethodSpec::IntervalIteration => Method::IntervalIteration,
-            MethodSpec::ValueIteration => Method::ValueIteration,
-            MethodSpec::GaussSeidel => Method::GaussSeidel,
-            MethodSpec::PolicyIteration => Method::PolicyIteration,
-        }
-    }
 }
 
 impl SolverSpec {
     /// The solver configuration (defaults for everything the spec does not set).
     pub fn config(&self) -> SolverConfig {
-        SolverConfig::new(self.method.method(), self.precision)
+        SolverConfig::new(self.method, self.precision)
     }
 }
 

@@ -48,7 +48,7 @@ fn pos_of(text: &str, needle: &str) -> (usize, usize) {
 /// Asserts that `err` is exactly one problem, at `line`, whose message contains `what`.
 #[track_caller]
 fn assert_one(err: &CampusError, line: usize, what: &str) {
-    let errors = err.file_errors();
+    let errors = err.problems();
     assert_eq!(errors.len(), 1, "{err}");
     let msg = err.to_string();
     assert!(
@@ -63,7 +63,7 @@ fn assert_one(err: &CampusError, line: usize, what: &str) {
 fn assert_has(err: &CampusError, line: usize, what: &str) {
     let prefix = format!("domain.ron:{line}:");
     assert!(
-        err.file_errors()
+        err.problems()
             .iter()
             .map(ToString::to_string)
             .any(|m| m.starts_with(&prefix) && m.contains(what)),
@@ -77,8 +77,8 @@ const ROW_4: &str = "\". X g L . M . . L . H X . . X . . X . X . . X . X .\", //
 fn malformed_ron_is_reported_at_its_position() {
     let text = edit("    name: \"campus\",", "    name: \"campus\"");
     let err = load_err(&text);
-    let e = &err.file_errors()[0];
-    assert_eq!(err.file_errors().len(), 1);
+    let e = &err.problems()[0];
+    assert_eq!(err.problems().len(), 1);
     assert_eq!(e.file, "domain.ron");
     // ron stops at the next field, which it cannot take for a comma.
     assert_eq!(e.line, line_of(&text, "    map: ["));
@@ -228,9 +228,9 @@ fn reserved_or_repeated_colour_is_rejected() {
         "colors: [\"blue\", \"green\", \"red\", \"none\", \"red\"]",
     );
     let err = load_err(&text);
-    assert_eq!(err.file_errors().len(), 2, "{err}");
+    assert_eq!(err.problems().len(), 2, "{err}");
     let line = line_of(&text, "colors: [");
-    assert!(err.file_errors().iter().all(|e| e.line == line), "{err}");
+    assert!(err.problems().iter().all(|e| e.line == line), "{err}");
     assert!(err.to_string().contains("`none` cannot be a door colour"));
     assert!(
         err.to_string()
@@ -256,7 +256,7 @@ fn crosswalk_without_attributes_is_reported_at_the_cell() {
 fn crosswalk_entry_on_a_wall_and_the_orphaned_crosswalk_are_both_reported() {
     let text = edit("(at: (15, 21),", "(at: (15, 20),");
     let err = load_err(&text);
-    let errors = err.file_errors();
+    let errors = err.problems();
     assert_eq!(errors.len(), 2, "{err}");
     // In file order: the map row first, then the entry.
     assert_eq!(errors[0].line, row_line(&text, 15));
@@ -464,7 +464,7 @@ fn rooms_sealed_off_are_reported_at_load_with_the_cell_and_room() {
     // problem for the whole southern part, at its first room in map order.
     let text = split_campus();
     let err = load_err(&text);
-    let errors = err.file_errors();
+    let errors = err.problems();
     assert_eq!(errors.len(), 1, "{err}");
     let (line, col) = (row_line(&text, 21), 52);
     assert_eq!(
@@ -479,7 +479,7 @@ fn rooms_sealed_off_are_reported_at_load_with_the_cell_and_room() {
     // With the start in the south, the northern part is the one reported.
     let south = text.replace("start: \"d\"", "start: \"s\"");
     let err = load_err(&south);
-    let e = &err.file_errors()[0];
+    let e = &err.problems()[0];
     assert!(
         e.message
             .starts_with("room `f` at row 2, column 4 (and rooms "),
@@ -582,7 +582,7 @@ fn a_thousand_ragged_rows_are_located_in_order_and_capped() {
     rows.extend((1..=1000).map(|_| ". .".to_string()));
     let text = with_rows(&rows);
     let first = line_of(&text, "map: [") + 1;
-    let errors = load_err(&text).file_errors().to_vec();
+    let errors = load_err(&text).problems().to_vec();
     assert_eq!(errors.len(), 101);
     for (k, e) in errors[..100].iter().enumerate() {
         assert_eq!((e.line, e.column), (first + 1 + k, 9), "{e}");
@@ -608,7 +608,7 @@ fn a_thousand_walled_in_cells_are_located_in_order_and_capped() {
         .collect();
     let text = with_rows(&rows);
     let first = line_of(&text, "map: [") + 1;
-    let errors = load_err(&text).file_errors().to_vec();
+    let errors = load_err(&text).problems().to_vec();
     assert_eq!(errors.len(), 101);
     for (k, e) in errors[..100].iter().enumerate() {
         let row = 2 * k + 1;
@@ -640,7 +640,7 @@ fn a_map_with_too_many_states_is_refused_before_its_model_is_built() {
     let text = with_rows(&vec![row; 1500]);
     let err = load_err(&text);
     assert!(
-        err.file_errors().iter().any(|e| e.message
+        err.problems().iter().any(|e| e.message
             == format!(
                 "the model would have 2250000 states, more than the limit of {}",
                 cas_campus::MAX_STATES
@@ -666,7 +666,7 @@ fn all_problems_are_reported_at_once_in_file_order() {
         .replacen("wait: 1.0)", "wait: -1.0)", 1)
         .replacen("goal: \"s\"", "goal: \"x\"", 1);
     let err = load_err(&text);
-    let lines: Vec<usize> = err.file_errors().iter().map(|e| e.line).collect();
+    let lines: Vec<usize> = err.problems().iter().map(|e| e.line).collect();
     assert_eq!(
         lines,
         [
