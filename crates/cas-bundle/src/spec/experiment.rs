@@ -436,11 +436,10 @@ mod tests {
         assert_eq!(s.resolved(false, None, None, None), s);
     }
 
-    #[test]
-    fn bad_specs_are_located() {
-        let text = builtin("campus-single").unwrap();
-        let err = |t: String| match LoadedSpec::parse(
-            &SourceFile::new("x.ron", t),
+    /// The problems a spec text parsed as `x.ron` is refused for, one per line.
+    fn invalid_messages(text: String) -> String {
+        match LoadedSpec::parse(
+            &SourceFile::new("x.ron", text),
             SpecOrigin::File("x.ron".into()),
         ) {
             Err(SpecError::Invalid(es)) => es
@@ -449,7 +448,13 @@ mod tests {
                 .collect::<Vec<_>>()
                 .join("\n"),
             other => panic!("{other:?}"),
-        };
+        }
+    }
+
+    #[test]
+    fn bad_specs_are_located() {
+        let text = builtin("campus-single").unwrap();
+        let err = invalid_messages;
         let typo = err(text.replace("episodes:", "epsiodes:"));
         assert!(typo.starts_with("x.ron:"), "{typo}");
         assert!(typo.contains("epsiodes"), "{typo}");
@@ -463,17 +468,7 @@ mod tests {
     #[test]
     fn budgets_beyond_the_limits_are_refused() {
         let text = builtin("campus-single").unwrap();
-        let err = |t: String| match LoadedSpec::parse(
-            &SourceFile::new("x.ron", t),
-            SpecOrigin::File("x.ron".into()),
-        ) {
-            Err(SpecError::Invalid(es)) => es
-                .iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
-                .join("\n"),
-            other => panic!("{other:?}"),
-        };
+        let err = invalid_messages;
         assert_eq!(
             err(text.replace("trials: 10,", "trials: 1000000000,")),
             "x.ron:16:5: trials is 1000000000, more than the limit of 100000
