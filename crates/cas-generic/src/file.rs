@@ -1,36 +1,13 @@
 //! `domain.ron` of a generic domain: the serde schema, as written.
 
 use std::collections::BTreeMap;
-use std::fmt;
-use std::marker::PhantomData;
 
 use cas_domain::ActionFilter;
 use serde::Deserialize;
-use serde::de::{Deserializer, MapAccess, Visitor};
 
-/// A RON map read in file order (a key given twice is refused by `SourceFile::parse_all`).
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Entries<V>(pub(crate) Vec<(String, V)>);
-
-impl<'de, V: Deserialize<'de>> Deserialize<'de> for Entries<V> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct Entries2<V>(PhantomData<V>);
-        impl<'de, V: Deserialize<'de>> Visitor<'de> for Entries2<V> {
-            type Value = Entries<V>;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a map from names to values, e.g. {\"dock\": 0.9, \"hall\": 0.1}")
-            }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
-                let mut out = Vec::new();
-                while let Some((k, v)) = map.next_entry::<String, V>()? {
-                    out.push((k, v));
-                }
-                Ok(Entries(out))
-            }
-        }
-        d.deserialize_map(Entries2(PhantomData))
-    }
-}
+/// A RON map read in file order: the workspace's one reader (a key given twice is refused by
+/// `SourceFile::parse_all`).
+pub(crate) use cas_domain::Entries;
 
 /// `domain.ron` as written: the inline fields optional, since a file with a `model` has none
 /// of them (which combination is given is checked, and reported, by the validator).
