@@ -634,7 +634,7 @@ fn a_person_picks_an_action_at_level_none_and_the_replay_reproduces_it() {
         "(the agent's plan)",
         "[t] handle it (τ)",
         "[q] quit",
-        "Handle it [t]: you take the agent where you see fit",
+        "Handle it [t]: you deal with it your own way",
     ] {
         assert!(screen.contains(expected), "no {expected:?} in\n{screen}");
     }

@@ -183,9 +183,11 @@ pub fn take_over(
                 "The agent planned `{action}`. Press an action's key to do that action yourself: \
                  the world moves as that action moves it."
             ),
-            "Handle it [t]: you take the agent where you see fit, your own way.".to_string(),
-            "Either way the agent continues from where you leave it, and what you did is \
-             logged: it is what the agent learns takeovers from."
+            "Handle it [t]: you deal with it your own way; the agent ends up where the \
+             domain's takeover τ says a person takes it."
+                .to_string(),
+            "Either way the agent continues from there, and your choice is logged, so a \
+             replay of this session does the same."
                 .to_string(),
         ],
     )
