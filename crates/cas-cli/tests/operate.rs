@@ -4,7 +4,7 @@
 
 use std::io::{Read, Write};
 use std::num::NonZeroU16;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -454,12 +454,13 @@ fn agree(tui: &mut Tui) -> (Vec<char>, bool, bool) {
     }
 }
 
-/// Replays `dir`'s log with `extra` flags and checks that it reproduces the session's
-/// episodes and κ with every answer from the log.
-fn replay_reproduces(dir: &Path, extra: &[&str], answers: usize) {
+/// Replays `dir`'s log of `task` with `extra` flags and checks that it reproduces the
+/// session's episodes and κ, with `answers` (if given) all taken from the log; returns the
+/// replay's directory.
+fn replay_reproduces(task: &[&str], dir: &Path, extra: &[&str], answers: Option<usize>) -> PathBuf {
     let replayed = dir.with_extension("replay");
     let o = Command::new(CAS)
-        .args(TASK)
+        .args(task)
         .args(extra)
         .args([
             "--replay",
@@ -470,16 +471,19 @@ fn replay_reproduces(dir: &Path, extra: &[&str], answers: usize) {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        stdout.contains(&format!(
-            "replay: {answers} answer(s) from the log, 0 from the fallback, 0 unused"
-        )),
-        "{stdout}"
-    );
+    if let Some(answers) = answers {
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            stdout.contains(&format!(
+                "replay: {answers} answer(s) from the log, 0 from the fallback, 0 unused"
+            )),
+            "{stdout}"
+        );
+    }
     let (a, b) = (session(dir), session(&replayed));
     assert_eq!(b["episodes"], a["episodes"]);
     assert_eq!(b["kappa"], a["kappa"]);
+    replayed
 }
 
 #[test]
@@ -516,7 +520,7 @@ fn silence_at_a_supervised_level_lets_the_agent_run_and_is_logged_replayed_and_r
     let s = session(&out);
     assert_eq!(s["supervise_timeout"], 0.5);
     assert_eq!(s["episodes"][0]["reached_goal"], true);
-    replay_reproduces(&out, &[], log.len());
+    replay_reproduces(&TASK, &out, &[], Some(log.len()));
 
     // The report: a table on stdout and report.md.
     let o = Command::new(CAS)
@@ -610,7 +614,12 @@ fn batched_permissions_are_reviewed_at_the_episode_end_in_one_key_and_replayed()
     assert!(reviewed.iter().all(|r| r["granted"] == true));
     // The grants are in κ for the second episode: κ differs from κ₀ at the end.
     assert!(!s["kappa"].as_array().unwrap().is_empty());
-    replay_reproduces(&out, &["--episodes", "2", "--batch-permissions"], log.len());
+    replay_reproduces(
+        &TASK,
+        &out,
+        &["--episodes", "2", "--batch-permissions"],
+        Some(log.len()),
+    );
 }
 
 #[test]
@@ -662,30 +671,7 @@ fn a_person_picks_an_action_at_level_none_and_the_replay_reproduces_it() {
     assert_eq!(step["next_state"], record["led_to"], "{step}");
 
     // The replay reproduces it: same steps (states, choices, costs), κ and log.
-    let replayed_dir = dir.path().join("choice-replay");
-    let o = Command::new(CAS)
-        .args(task)
-        .args(["--replay", out.join("feedback.jsonl").to_str().unwrap()])
-        .args([
-            "--fallback",
-            "stop",
-            "--out",
-            replayed_dir.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        stdout.contains(&format!(
-            "replay: {} answer(s) from the log, 0 from the fallback, 0 unused",
-            log.len()
-        )),
-        "{stdout}"
-    );
-    let replayed = session(&replayed_dir);
-    assert_eq!(replayed["episodes"], operated["episodes"]);
-    assert_eq!(replayed["kappa"], operated["kappa"]);
+    let replayed_dir = replay_reproduces(&task, &out, &["--fallback", "stop"], Some(log.len()));
     let again = read_log(&replayed_dir);
     let answer = |r: &serde_json::Value| {
         let mut r = r.clone();
@@ -740,24 +726,7 @@ fn on_the_av_from_behind_the_person_chooses_among_the_real_actions_and_the_repla
     assert!(offered >= 2, "{screen}");
     let log = read_log(&out);
     assert_eq!(log.len(), sent.len());
-    let operated = session(&out);
-
-    let replayed_dir = dir.path().join("av-replay");
-    let o = Command::new(CAS)
-        .args(task)
-        .args(["--replay", out.join("feedback.jsonl").to_str().unwrap()])
-        .args([
-            "--fallback",
-            "stop",
-            "--out",
-            replayed_dir.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let replayed = session(&replayed_dir);
-    assert_eq!(replayed["episodes"], operated["episodes"]);
-    assert_eq!(replayed["kappa"], operated["kappa"]);
+    replay_reproduces(&task, &out, &["--fallback", "stop"], None);
 }
 
 #[test]
@@ -817,22 +786,5 @@ fn after_an_override_the_person_chooses_an_action_and_the_replay_agrees() {
     assert_eq!(takeover["level"], log[at]["level"]);
     assert_eq!(takeover["action"], log[at]["action"]);
     assert!(takeover["takeover"].get("act").is_some(), "{takeover}");
-    let operated = session(&out);
-
-    let replayed_dir = dir.path().join("override-replay");
-    let o = Command::new(CAS)
-        .args(task)
-        .args(["--replay", out.join("feedback.jsonl").to_str().unwrap()])
-        .args([
-            "--fallback",
-            "stop",
-            "--out",
-            replayed_dir.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let replayed = session(&replayed_dir);
-    assert_eq!(replayed["episodes"], operated["episodes"]);
-    assert_eq!(replayed["kappa"], operated["kappa"]);
+    replay_reproduces(&task, &out, &["--fallback", "stop"], None);
 }
