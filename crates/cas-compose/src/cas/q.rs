@@ -15,23 +15,7 @@ impl<'a> Cas<'a> {
     /// # Panics
     /// If `values` does not have one entry per CAS state, or `s` is out of range.
     pub fn q_value(&self, values: &[f64], s: StateId, a: ActionId, l: Level) -> Option<f64> {
-        assert_eq!(
-            values.len(),
-            self.n_states(),
-            "values must have one entry per CAS state"
-        );
-        let (ds, previous) = self.index.split_state(s);
-        if l.index() >= self.index.n_levels {
-            return None;
-        }
-        let r = self.world.domain.row_of(ds, a)?;
-        if self.world.domain.is_goal(ds) {
-            return Some(0.0);
-        }
-        let mut acc = Vec::new();
-        self.outcomes(ds, r, l, &mut acc);
-        let future: f64 = acc.iter().map(|x| x.prob * values[x.state.index()]).sum();
-        Some(self.cost_of(ds, previous, r, a, l) + future)
+        self.q_under(values, s, a, l, |r| self.feedback.get_row(r, l))
     }
 
     /// [`Cas::q_value`] with λ(proceed | s, a, l) replaced by `proceed` (the probability of ⊕
@@ -53,6 +37,23 @@ impl<'a> Cas<'a> {
             (0.0..=1.0).contains(&proceed),
             "a probability lies in [0, 1], got {proceed}"
         );
+        // The mode is read only once `q_under` has checked that `l` is a level.
+        self.q_under(values, s, a, l, |_| {
+            SignalDist::of_mode(self.world.levels.mode(l), proceed)
+        })
+    }
+
+    /// The one-step backup of (a, l) at s̄ with λ(· | s, a, l) = `lambda(r)` for the domain
+    /// row r of (s, a): the transitions and the expected signal cost both use it, as T̄ and C̄
+    /// use λ.
+    fn q_under(
+        &self,
+        values: &[f64],
+        s: StateId,
+        a: ActionId,
+        l: Level,
+        lambda: impl FnOnce(usize) -> SignalDist,
+    ) -> Option<f64> {
         assert_eq!(
             values.len(),
             self.n_states(),
@@ -66,11 +67,12 @@ impl<'a> Cas<'a> {
         if self.world.domain.is_goal(ds) {
             return Some(0.0);
         }
-        let lambda = SignalDist::of_mode(self.world.levels.mode(l), proceed);
+        let lambda = lambda(r);
         let mut acc = Vec::new();
         self.outcomes_with(ds, r, l, lambda, &mut acc);
         let future: f64 = acc.iter().map(|x| x.prob * values[x.state.index()]).sum();
         let rho = self.world.human_cost;
+        // The expected signal cost is skipped on the common path where no signal has a cost.
         let signals = if rho.has_signal_costs() {
             rho.expected_signal_cost(&lambda)
         } else {
