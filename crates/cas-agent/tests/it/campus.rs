@@ -4,11 +4,15 @@
 use cas_agent::metrics::{
     Competence, cas_states, level_optimality, mark_visited, obstacle_states, reachable_under,
 };
-use cas_agent::{Agent, AgentConfig, EpisodeLog, Exploration, GatedScope, World, estimator_for};
-use cas_autonomy::{AutonomyProfile, KappaRules, LevelsConfig};
+use cas_agent::{
+    Agent, AgentConfig, EpisodeLog, Exploration, FeedbackLog, GatedScope, WarmStart, World,
+    estimator_for, warm_start,
+};
+use cas_autonomy::{AutonomyProfile, KappaClasses, KappaRules, LevelsConfig};
 use cas_campus::{Campus, bundled};
 use cas_compose::CasConfig;
 use cas_domain::{DomainModel, SourceFile, StateId};
+use cas_feedback::FeedbackEstimator;
 use cas_feedback::{FeedbackConfig, HumanTruth};
 use cas_solver::{Method, SolverConfig};
 use rand::SeedableRng;
@@ -63,6 +67,27 @@ impl Setup {
 
     pub fn kappa0(&self) -> AutonomyProfile {
         self.rules.profile(&self.dm, &self.levels.levels)
+    }
+
+    /// A fresh κ₀ and λ̂ estimator warm-started from `log` (κ updates by row, no
+    /// generalisation), with what the warm start read.
+    pub fn warm_started(
+        &self,
+        log: &FeedbackLog,
+    ) -> (WarmStart, AutonomyProfile, Box<dyn FeedbackEstimator>) {
+        let mut kappa = self.kappa0();
+        let mut estimator = estimator_for(&self.feedback, &self.dm, &self.levels.levels).unwrap();
+        let classes = KappaClasses::singletons(self.dm.n_rows());
+        let warm = warm_start(
+            log,
+            &self.dm,
+            &self.levels.levels,
+            &mut kappa,
+            &classes,
+            estimator.as_mut(),
+        )
+        .unwrap();
+        (warm, kappa, estimator)
     }
 
     pub fn agent(&self, exploration: Exploration) -> Agent {

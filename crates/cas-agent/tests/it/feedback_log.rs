@@ -4,7 +4,7 @@
 use cas_agent::feedback_log::{AnswerKind, FeedbackRecord, LoggedTakeover};
 use cas_agent::{
     AgentError, EpisodeLog, Exploration, Fallback, FeedbackLog, FeedbackLogWriter, GatedScope,
-    HumanKind, LoggingHuman, ReplayHuman, warm_start,
+    HumanKind, LoggingHuman, ReplayHuman,
 };
 use cas_feedback::{Human, HumanTruth, Signal, Takeover};
 use rand::SeedableRng;
@@ -160,19 +160,7 @@ fn a_warm_start_feeds_every_signal_and_grant() {
     let path = dir.path().join("log.jsonl");
     let (logs, kappa) = logged_run(&setup, setup.truth.clone(), HumanKind::Simulated, &path, 2);
     let log = FeedbackLog::read(&path).unwrap();
-    let mut kappa0 = setup.kappa0();
-    let mut estimator =
-        cas_agent::estimator_for(&setup.feedback, &setup.dm, &setup.levels.levels).unwrap();
-    let classes = cas_autonomy::KappaClasses::singletons(setup.dm.n_rows());
-    let warm = warm_start(
-        &log,
-        &setup.dm,
-        &setup.levels.levels,
-        &mut kappa0,
-        &classes,
-        estimator.as_mut(),
-    )
-    .unwrap();
+    let (warm, kappa0, estimator) = setup.warm_started(&log);
     let signals: usize = logs.iter().map(|l| l.signals().count()).sum();
     let grants: usize = logs
         .iter()
@@ -607,19 +595,7 @@ fn a_persons_takeovers_are_logged_with_where_they_led_and_replay_exactly() {
     assert_eq!((human.fallbacks(), human.unused()), (0, 0));
 
     // A warm start reads the takeovers and counts them.
-    let mut kappa0 = setup.kappa0();
-    let mut estimator =
-        cas_agent::estimator_for(&setup.feedback, &setup.dm, &setup.levels.levels).unwrap();
-    let classes = cas_autonomy::KappaClasses::singletons(setup.dm.n_rows());
-    let warm = warm_start(
-        &log,
-        &setup.dm,
-        &setup.levels.levels,
-        &mut kappa0,
-        &classes,
-        estimator.as_mut(),
-    )
-    .unwrap();
+    let (warm, _, _) = setup.warm_started(&log);
     assert_eq!((warm.acted, warm.handled), (acted.len(), 0));
 }
 
