@@ -16,7 +16,7 @@ mod pattern;
 mod source;
 
 pub use atomic::{temp_path, write_atomic, write_atomic_with};
-pub use cas_ssp::{ActionId, ROW_SUM_TOLERANCE, Ssp, StateId, Successor};
+pub use cas_ssp::{ActionId, ROW_SUM_TOLERANCE, Ssp, StateId, Successor, coalesce};
 pub use model::{DomainBuilder, DomainError, DomainModel, FeatureSchema};
 pub use pattern::{ActionFilter, CompiledPattern, Pattern, PatternError};
 pub use source::{

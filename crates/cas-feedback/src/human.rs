@@ -162,7 +162,7 @@ impl HumanTransition {
                 }
                 succ.push(Successor::new(t, p));
             }
-            coalesce(&mut succ, first);
+            cas_domain::coalesce(&mut succ, first);
             let sum: f64 = succ[first..].iter().map(|x| x.prob).sum();
             if succ.len() == first {
                 return Err(bad("it has no successor".to_string()));
@@ -214,21 +214,6 @@ impl HumanTransition {
             }
         }
     }
-}
-
-/// Sorts `v[from..]` by state and sums repeated successors.
-pub(crate) fn coalesce(v: &mut Vec<Successor>, from: usize) {
-    v[from..].sort_by_key(|x| x.state);
-    let mut w = from;
-    for k in from..v.len() {
-        if w > from && v[w - 1].state == v[k].state {
-            v[w - 1].prob += v[k].prob;
-        } else {
-            v[w] = v[k];
-            w += 1;
-        }
-    }
-    v.truncate(w);
 }
 
 #[cfg(test)]

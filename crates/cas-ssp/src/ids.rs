@@ -70,6 +70,32 @@ impl Successor {
     }
 }
 
+/// Sorts `succ[from..]` by state and sums the probabilities of repeated successors, so each
+/// state appears once. The sort is stable, so repeated entries are summed in input order and
+/// the sum is reproducible.
+///
+/// ```
+/// use cas_ssp::{StateId, Successor, coalesce};
+///
+/// let s = |i| StateId::new(i);
+/// let mut row = vec![Successor::new(s(9), 1.0), Successor::new(s(2), 0.25), Successor::new(s(1), 0.5), Successor::new(s(2), 0.25)];
+/// coalesce(&mut row, 1);
+/// assert_eq!(row, [Successor::new(s(9), 1.0), Successor::new(s(1), 0.5), Successor::new(s(2), 0.5)]);
+/// ```
+pub fn coalesce(succ: &mut Vec<Successor>, from: usize) {
+    succ[from..].sort_by_key(|x| x.state);
+    let mut w = from;
+    for k in from..succ.len() {
+        if w > from && succ[w - 1].state == succ[k].state {
+            succ[w - 1].prob += succ[k].prob;
+        } else {
+            succ[w] = succ[k];
+            w += 1;
+        }
+    }
+    succ.truncate(w);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

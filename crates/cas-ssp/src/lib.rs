@@ -15,7 +15,7 @@ mod ids;
 
 pub use check::{Defect, ROW_SUM_TOLERANCE, Tolerance, check};
 pub use graph::{can_reach_goal, reachable_from};
-pub use ids::{ActionId, StateId, Successor};
+pub use ids::{ActionId, StateId, Successor, coalesce};
 
 /// An explicit stochastic shortest path problem ⟨S, A, T, C, s₀, G⟩ over dense ids.
 ///

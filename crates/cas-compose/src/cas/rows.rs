@@ -61,7 +61,7 @@ impl<'a> Cas<'a> {
             }
             Mode::Unsupervised => scaled(acc, 1.0, t),
         }
-        coalesce(acc, start);
+        cas_domain::coalesce(acc, start);
         for x in &mut acc[start..] {
             x.state = self.index.state(x.state, l);
         }
@@ -124,19 +124,4 @@ impl<'a> Cas<'a> {
         let signals = signal.map_or(0.0, |x| self.world.human_cost.signal_cost(x));
         Some(self.cost_with_signal_part(s, previous, r, a, l, signals))
     }
-}
-
-/// Sorts `v[from..]` by state and sums repeated successors.
-fn coalesce(v: &mut Vec<Successor>, from: usize) {
-    v[from..].sort_by_key(|x| x.state);
-    let mut w = from;
-    for k in from..v.len() {
-        if w > from && v[w - 1].state == v[k].state {
-            v[w - 1].prob += v[k].prob;
-        } else {
-            v[w] = v[k];
-            w += 1;
-        }
-    }
-    v.truncate(w);
 }

@@ -7,21 +7,6 @@ use super::{CompileError, SparseSsp, new_stamp};
 use crate::kernel::Csr;
 
 /// Coalesces `succ` in place: sorted by successor, duplicates summed in the order given.
-fn coalesce(succ: &mut Vec<Successor>) {
-    // A stable sort keeps duplicates in input order, so their sum is reproducible.
-    succ.sort_by_key(|t| t.state);
-    let mut w = 0;
-    for i in 0..succ.len() {
-        if w > 0 && succ[w - 1].state == succ[i].state {
-            succ[w - 1].prob += succ[i].prob;
-        } else {
-            succ[w] = succ[i];
-            w += 1;
-        }
-    }
-    succ.truncate(w);
-}
-
 /// Validates and coalesces one row, returning its successors in `succ`.
 pub(super) fn read_row(
     m: &dyn Ssp,
@@ -49,7 +34,7 @@ pub(super) fn read_row(
             });
         }
     }
-    coalesce(succ);
+    cas_ssp::coalesce(succ, 0);
     let mut sum = 0.0;
     for t in succ.iter() {
         if t.prob > 1.0 + ROW_SUM_TOLERANCE {
